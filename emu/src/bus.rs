@@ -1,0 +1,112 @@
+//! The bus: how the Z80 core talks to a machine.
+//!
+//! The core makes one call per machine cycle that moves data, stamped with the T-state at which
+//! the cycle's strobes are active. The numbering follows the per-T-state bus logs of the
+//! SingleStepTests suite: T-states are counted from 0; a machine cycle that starts at T-state
+//! `s` reports its access at
+//!
+//! | machine cycle             | length | reported at | the call            |
+//! |---------------------------|--------|-------------|---------------------|
+//! | opcode fetch (M1)         | 4      | `s + 1`     | [`Bus::fetch`]      |
+//! | memory read               | 3      | `s + 1`     | [`Bus::read`]       |
+//! | memory write              | 3      | `s + 1`     | [`Bus::write`]      |
+//! | I/O read                  | 4      | `s + 2`     | [`Bus::input`]      |
+//! | I/O write                 | 4      | `s + 2`     | [`Bus::output`]     |
+//! | interrupt acknowledge     | 6 (IM0) / 7 (IM1, IM2) | `s + 2` | [`Bus::int_ack`] |
+//! | internal (no bus access)  | 1..5   | not reported |                    |
+//!
+//! The memory refresh of each M1 (address `I << 8 | R`, T-states `s + 2` and `s + 3`) is not
+//! reported. The opcode byte and memory-read data are on the data bus one T-state after the
+//! strobe, which is where the suite's logs show them.
+//!
+//! A board that wants wait states sets [`Bus::HAS_WAIT_STATES`] and answers
+//! [`Bus::wait_states`]; each wait state lengthens that machine cycle by one T-state after the
+//! strobe. With the constant left `false`, the call is compiled away.
+//!
+//! Interrupt lines are sampled by the core at the last T-state of each instruction
+//! ([`Bus::int_line`], level-sensitive, maskable) and [`Bus::nmi_edge`] (edge, latched by the
+//! machine and cleared when the core takes it).
+
+use crate::time::Tstates;
+
+/// The kind of machine cycle, for wait-state decisions and traces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cycle {
+    Fetch,
+    MemRead,
+    MemWrite,
+    IoRead,
+    IoWrite,
+    IntAck,
+}
+
+/// What the Z80 core needs from the machine it is wired into.
+pub trait Bus {
+    /// Set to `true` to have the core ask [`Bus::wait_states`] on every machine cycle.
+    const HAS_WAIT_STATES: bool = false;
+
+    /// Opcode fetch (M1) from `addr`, strobed at T-state `t`.
+    fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
+        self.read(addr, t)
+    }
+    /// Memory read from `addr` at T-state `t`.
+    fn read(&mut self, addr: u16, t: Tstates) -> u8;
+    /// Memory write of `value` to `addr` at T-state `t`.
+    fn write(&mut self, addr: u16, value: u8, t: Tstates);
+    /// I/O read from the 16-bit port address `port` at T-state `t`.
+    fn input(&mut self, _port: u16, _t: Tstates) -> u8 {
+        0xFF
+    }
+    /// I/O write of `value` to the 16-bit port address `port` at T-state `t`.
+    fn output(&mut self, _port: u16, _value: u8, _t: Tstates) {}
+    /// Interrupt acknowledge: the byte the interrupting device puts on the data bus (the
+    /// instruction in IM 0, the low byte of the vector address in IM 2). An open bus reads 0xFF.
+    fn int_ack(&mut self, _t: Tstates) -> u8 {
+        0xFF
+    }
+    /// Extra wait states for the machine cycle `cycle` at `addr` strobed at `t`.
+    fn wait_states(&mut self, _cycle: Cycle, _addr: u16, _t: Tstates) -> u32 {
+        0
+    }
+    /// Level of the maskable /INT line (true = asserted) at T-state `t`.
+    fn int_line(&mut self, _t: Tstates) -> bool {
+        false
+    }
+    /// True if an /NMI falling edge happened at or before `t` and has not been taken yet;
+    /// the machine clears its latch when it answers true.
+    fn nmi_edge(&mut self, _t: Tstates) -> bool {
+        false
+    }
+}
+
+/// 64 KiB of flat RAM and no I/O: for tests, CP/M programs and benchmarks.
+#[derive(Clone)]
+pub struct FlatRam {
+    pub mem: Box<[u8; 0x10000]>,
+}
+
+impl Default for FlatRam {
+    fn default() -> Self {
+        FlatRam { mem: Box::new([0; 0x10000]) }
+    }
+}
+
+impl FlatRam {
+    /// Copy `bytes` into memory from `addr` (wrapping at 64 KiB).
+    pub fn load(&mut self, addr: u16, bytes: &[u8]) {
+        for (i, &b) in bytes.iter().enumerate() {
+            self.mem[addr.wrapping_add(i as u16) as usize] = b;
+        }
+    }
+}
+
+impl Bus for FlatRam {
+    #[inline(always)]
+    fn read(&mut self, addr: u16, _t: Tstates) -> u8 {
+        self.mem[addr as usize]
+    }
+    #[inline(always)]
+    fn write(&mut self, addr: u16, value: u8, _t: Tstates) {
+        self.mem[addr as usize] = value;
+    }
+}

@@ -1,0 +1,1 @@
+//! robo80-rom: Z80 assembler, disassembler, ROM images.

@@ -1,0 +1,4 @@
+//! robo80: the command line.
+fn main() {
+    println!("robo80: skeleton");
+}
