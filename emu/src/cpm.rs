@@ -1,0 +1,1 @@
+//! CP/M program runner (being written).

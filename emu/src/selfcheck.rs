@@ -1,0 +1,1 @@
+//! CPU self-check for `robo80 run` (being written).

@@ -1,0 +1,1 @@
+//! The 2-D world: arenas, obstacles, kinematics, sonar and IR physics (being written).
