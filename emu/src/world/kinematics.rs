@@ -1,0 +1,162 @@
+//! Differential drive on the back wheels, a castor in front, integrated exactly.
+//!
+//! Body frame (mm): origin at the middle of the rear axle, +x forward, +y to the left;
+//! headings are counter-clockwise from the world's +x axis.
+//!
+//! ```text
+//!           y
+//!           ^        140 mm wide, 130 mm long
+//!   +-------|-----------+  y = +70
+//!   | [L]   |           |
+//!   |  ===  o -------(c)|--> x      o  rear axle centre (pose reference)
+//!   | [R]               |          (c) castor, x = +85 (passive: no effect on motion)
+//!   +-------------------+  y = -70
+//!  x = -30            x = +100
+//! ```
+//!
+//! Chosen where the paper gives nothing: wheel base (track) 120 mm, wheel diameter 50 mm
+//! (1 m/s is 382 wheel rpm), rear axle 30 mm in from the back.
+//!
+//! With constant wheel speeds over a step the robot drives an exact circular arc:
+//! `v = (vl + vr) / 2`, `w = (vr - vl) / base`, and
+//! `x' = x + v/w (sin(th + w dt) - sin th)`, `y' = y - v/w (cos(th + w dt) - cos th)`.
+//! Splitting a step into sub-steps therefore gives the same end pose (to rounding), which
+//! lets the world sub-step for collisions without changing the free trajectory.
+
+use glam::DVec2;
+
+use super::geometry::Obb;
+
+/// A robot's pose in the world: rear-axle centre (mm) and heading (radians, CCW from +x).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub heading_rad: f64,
+}
+
+impl Pose {
+    pub fn new(x_mm: f64, y_mm: f64, heading_rad: f64) -> Self {
+        Self { x_mm, y_mm, heading_rad }
+    }
+
+    pub fn from_degrees(x_mm: f64, y_mm: f64, heading_deg: f64) -> Self {
+        Self::new(x_mm, y_mm, heading_deg.to_radians())
+    }
+
+    pub fn position(&self) -> DVec2 {
+        DVec2::new(self.x_mm, self.y_mm)
+    }
+
+    /// The unit vector the robot faces.
+    pub fn forward(&self) -> DVec2 {
+        DVec2::from_angle(self.heading_rad)
+    }
+
+    /// A point given in the body frame, in world coordinates.
+    pub fn to_world(&self, body: DVec2) -> DVec2 {
+        self.position() + self.forward().rotate(body)
+    }
+
+    /// The heading wrapped into (-pi, pi].
+    pub fn heading_wrapped(&self) -> f64 {
+        let h = self.heading_rad.rem_euclid(std::f64::consts::TAU);
+        if h > std::f64::consts::PI {
+            h - std::f64::consts::TAU
+        } else {
+            h
+        }
+    }
+}
+
+/// Wheel surface speeds (mm/s), positive forward. They come from the motor models.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelSpeeds {
+    pub left_mm_s: f64,
+    pub right_mm_s: f64,
+}
+
+impl WheelSpeeds {
+    pub fn new(left_mm_s: f64, right_mm_s: f64) -> Self {
+        Self { left_mm_s, right_mm_s }
+    }
+}
+
+/// The drive train and footprint of a robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chassis {
+    /// Distance between the two drive wheels' contact points (mm).
+    pub wheel_base_mm: f64,
+    pub wheel_diameter_mm: f64,
+    /// Footprint extent along the body x axis, from the rear axle (mm): back edge, front edge.
+    pub back_x_mm: f64,
+    pub front_x_mm: f64,
+    /// Footprint width (mm).
+    pub width_mm: f64,
+    /// Body height (mm): blocks infrared between other robots.
+    pub height_mm: f64,
+}
+
+impl Chassis {
+    /// The learning robot: 140 mm wide, 130 mm long, 140 mm high (paper).
+    pub const LEARNING: Chassis = Chassis {
+        wheel_base_mm: 120.0,
+        wheel_diameter_mm: 50.0,
+        back_x_mm: -30.0,
+        front_x_mm: 100.0,
+        width_mm: 140.0,
+        height_mm: 140.0,
+    };
+
+    /// The Seven Dwarfs: the paper gives no size; taken the same as the learning robot.
+    pub const DWARF: Chassis = Chassis::LEARNING;
+
+    /// Body speed (mm/s) and turn rate (rad/s) for given wheel speeds.
+    pub fn twist(&self, w: WheelSpeeds) -> (f64, f64) {
+        ((w.left_mm_s + w.right_mm_s) / 2.0, (w.right_mm_s - w.left_mm_s) / self.wheel_base_mm)
+    }
+
+    /// Wheel surface speed (mm/s) for a wheel turning at `rpm`.
+    pub fn wheel_speed_mm_s(&self, rpm: f64) -> f64 {
+        rpm / 60.0 * std::f64::consts::PI * self.wheel_diameter_mm
+    }
+
+    /// The pose after driving `dt_s` seconds at constant wheel speeds (exact arc).
+    pub fn integrate(&self, pose: Pose, w: WheelSpeeds, dt_s: f64) -> Pose {
+        let (v, omega) = self.twist(w);
+        let th = pose.heading_rad;
+        let dth = omega * dt_s;
+        let (dx, dy) = if dth.abs() < 1e-9 {
+            // Straight (or nearly): second-order expansion of the arc, exact to rounding.
+            let mid = th + dth / 2.0;
+            (v * dt_s * mid.cos(), v * dt_s * mid.sin())
+        } else {
+            let r = v / omega;
+            (r * ((th + dth).sin() - th.sin()), -r * ((th + dth).cos() - th.cos()))
+        };
+        Pose { x_mm: pose.x_mm + dx, y_mm: pose.y_mm + dy, heading_rad: th + dth }
+    }
+
+    /// The footprint rectangle at a pose.
+    pub fn footprint(&self, pose: Pose) -> Obb {
+        let mid_x = (self.back_x_mm + self.front_x_mm) / 2.0;
+        Obb::new(
+            pose.to_world(DVec2::new(mid_x, 0.0)),
+            pose.heading_rad,
+            DVec2::new((self.front_x_mm - self.back_x_mm) / 2.0, self.width_mm / 2.0),
+        )
+    }
+
+    /// The farthest footprint point from the rear axle centre (mm): bounds how far any point
+    /// of the body moves for a given turn.
+    pub fn reach_mm(&self) -> f64 {
+        let x = self.back_x_mm.abs().max(self.front_x_mm.abs());
+        x.hypot(self.width_mm / 2.0)
+    }
+
+    /// An upper bound on how far any point of the body moves in `dt_s` (mm).
+    pub fn max_point_travel_mm(&self, w: WheelSpeeds, dt_s: f64) -> f64 {
+        let (v, omega) = self.twist(w);
+        (v.abs() + omega.abs() * self.reach_mm()) * dt_s
+    }
+}
