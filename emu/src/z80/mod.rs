@@ -1,9 +1,76 @@
-//! The Z80 core (API skeleton; the implementation lands next).
-use crate::bus::Bus;
+//! The Z80 core: an NMOS Z80, exact to the T-state.
+//!
+//! # The contract
+//!
+//! The core owns the registers and a T-state counter; everything else is reached through a
+//! [`Bus`]. The smallest run loop:
+//!
+//! ```
+//! use robo80_emu::{Bus, FlatRam, Tstates, Z80};
+//!
+//! let mut ram = FlatRam::default();
+//! // LD A,5 ; ADD A,A ; HALT
+//! ram.load(0x0000, &[0x3E, 0x05, 0x87, 0x76]);
+//! let mut cpu = Z80::new();
+//! while !cpu.regs.halted {
+//!     cpu.step(&mut ram);
+//! }
+//! assert_eq!(cpu.regs.a, 10);
+//! // LD A,n (7) + ADD A,A (4) + HALT (4)
+//! assert_eq!(cpu.t, Tstates(15));
+//! ```
+//!
+//! [`Z80::step`] runs one instruction (all its prefixes included, see below), or accepts one
+//! interrupt, or runs one 4-T-state NOP cycle of HALT, and returns the T-states it took.
+//! [`Z80::t`] is the T-state at which the next machine cycle starts.
+//!
+//! # Machine cycles reported to the bus
+//!
+//! | machine cycle            | T-states | bus call            | strobe at  |
+//! |--------------------------|----------|---------------------|------------|
+//! | opcode fetch (M1)        | 4        | `fetch(pc)`         | start + 1  |
+//! | memory read              | 3        | `read(addr)`        | start + 1  |
+//! | memory write             | 3        | `write(addr, v)`    | start + 1  |
+//! | I/O read                 | 4        | `input(port)`       | start + 2  |
+//! | I/O write                | 4        | `output(port, v)`   | start + 2  |
+//! | INT acknowledge IM 0     | 6        | `int_ack()`         | start + 2  |
+//! | INT acknowledge IM 1/2   | 7        | `int_ack()`         | start + 2  |
+//! | NMI: dummy opcode fetch  | 5        | `fetch(pc)`         | start + 1  |
+//! | internal                 | 1 to 7   | none                |            |
+//!
+//! Wait states from [`Bus::wait_states`] lengthen the cycle after its strobe.
+//!
+//! # Interrupts
+//!
+//! Before each instruction the core samples `/NMI` ([`Bus::nmi_edge`]) and `/INT`
+//! ([`Bus::int_line`]) as the Z80 does at the last T-state of the previous instruction.
+//! NMI: 11 T (5 + 3 + 3), jumps to 0066h, IFF1 cleared, IFF2 kept. INT in IM 0 executes the
+//! byte on the data bus (RST n: 13 T; any other instruction with its operands read from memory
+//! at PC), IM 1: RST 38h in 13 T, IM 2: vector at `I << 8 | bus` in 19 T. No maskable
+//! interrupt is accepted right after EI or after a prefix byte. An interrupt accepted right
+//! after `LD A,I` / `LD A,R` clears P/V in F (the NMOS bug).
+//!
+//! # Prefixes
+//!
+//! A DD or FD prefix followed by another DD or FD does nothing but take its 4 T-states: `step`
+//! returns after it (so a ROM full of prefixes cannot hang the host) and the next `step`
+//! carries on without sampling interrupts, as the CPU does.
+//!
+//! Sources: Zilog Z80 CPU User Manual UM0080 (timing per machine cycle); Sean Young, "The
+//! Undocumented Z80 Documented" (flags, R, IM 0); the MEMPTR research of Boo-boo and Vladimir
+//! Kladov (WZ); Patrik Rak (Q, SCF/CCF). Checked against SingleStepTests (`emu/tests`).
+
+mod alu;
+mod cb;
+mod ed;
+mod exec;
+pub mod flags;
+
+use crate::bus::{Bus, Cycle};
 use crate::time::Tstates;
 
 /// The programmer-visible and hidden state of an NMOS Z80.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Registers {
     pub a: u8,
     pub f: u8,
@@ -21,9 +88,11 @@ pub struct Registers {
     pub iy: u16,
     pub sp: u16,
     pub pc: u16,
-    /// WZ, also called MEMPTR: the hidden address latch.
+    /// WZ, also called MEMPTR: the hidden address latch (its high byte leaks into the Y/X
+    /// flags of `BIT n,(HL)`).
     pub wz: u16,
     pub i: u8,
+    /// Refresh register: bits 0-6 count M1 cycles, bit 7 is only changed by `LD R,A`.
     pub r: u8,
     pub iff1: bool,
     pub iff2: bool,
@@ -31,7 +100,7 @@ pub struct Registers {
     pub im: u8,
     /// Set by EI: no maskable interrupt is accepted after the instruction that set it.
     pub ei: bool,
-    /// Set by LD A,I / LD A,R: an interrupt accepted right after them clears P/V (NMOS bug).
+    /// Set by LD A,I / LD A,R: an interrupt accepted right after them clears P/V.
     pub p: bool,
     /// The flags written by the last instruction, 0 if it wrote none (SCF/CCF read it).
     pub q: u8,
@@ -39,21 +108,397 @@ pub struct Registers {
     pub halted: bool,
 }
 
+impl Registers {
+    #[inline(always)]
+    pub fn af(&self) -> u16 {
+        u16::from_be_bytes([self.a, self.f])
+    }
+    #[inline(always)]
+    pub fn bc(&self) -> u16 {
+        u16::from_be_bytes([self.b, self.c])
+    }
+    #[inline(always)]
+    pub fn de(&self) -> u16 {
+        u16::from_be_bytes([self.d, self.e])
+    }
+    #[inline(always)]
+    pub fn hl(&self) -> u16 {
+        u16::from_be_bytes([self.h, self.l])
+    }
+    #[inline(always)]
+    pub fn set_af(&mut self, v: u16) {
+        [self.a, self.f] = v.to_be_bytes();
+    }
+    #[inline(always)]
+    pub fn set_bc(&mut self, v: u16) {
+        [self.b, self.c] = v.to_be_bytes();
+    }
+    #[inline(always)]
+    pub fn set_de(&mut self, v: u16) {
+        [self.d, self.e] = v.to_be_bytes();
+    }
+    #[inline(always)]
+    pub fn set_hl(&mut self, v: u16) {
+        [self.h, self.l] = v.to_be_bytes();
+    }
+}
+
+/// Which register a DD/FD prefix substitutes for HL.
+pub(crate) const HL: u8 = 0;
+pub(crate) const IX: u8 = 1;
+pub(crate) const IY: u8 = 2;
+
+/// What the last [`Z80::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepKind {
+    Instruction,
+    /// One DD/FD prefix that was followed by another prefix.
+    Prefix,
+    Halted,
+    Interrupt,
+    Nmi,
+}
+
 /// An NMOS Z80.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Z80 {
     pub regs: Registers,
     /// The T-state at which the next machine cycle starts.
     pub t: Tstates,
+    /// A DD/FD prefix already fetched whose instruction the next step runs (HL = none).
+    pub pending_prefix: u8,
+    /// Q of the previous instruction, for SCF/CCF.
+    last_q: u8,
+    last_kind: Option<StepKind>,
 }
 
 impl Z80 {
+    /// A Z80 after power-on and /RESET: PC = 0, IFF1 = IFF2 = 0, IM 0, I = R = 0; AF and SP
+    /// read FFFFh (as measured on NMOS parts; the other registers are undefined, 0 here).
     pub fn new() -> Self {
-        Self::default()
+        let mut cpu = Z80::default();
+        cpu.reset();
+        cpu.regs.set_af(0xFFFF);
+        cpu.regs.sp = 0xFFFF;
+        cpu
     }
 
-    /// Runs one instruction, one interrupt acceptance or one HALT M1 cycle; returns its T-states.
-    pub fn step<B: Bus>(&mut self, _bus: &mut B) -> u32 {
-        todo!("core lands in the next commit")
+    /// /RESET: PC, I, R, IFF1, IFF2, IM cleared; the rest kept. The clock keeps counting.
+    pub fn reset(&mut self) {
+        let r = &mut self.regs;
+        r.pc = 0;
+        r.i = 0;
+        r.r = 0;
+        r.iff1 = false;
+        r.iff2 = false;
+        r.im = 0;
+        r.ei = false;
+        r.p = false;
+        r.q = 0;
+        r.halted = false;
+        self.pending_prefix = HL;
+        self.last_q = 0;
+    }
+
+    /// What the last [`Z80::step`] did (None before the first).
+    pub fn last_step(&self) -> Option<StepKind> {
+        self.last_kind
+    }
+
+    /// Runs one instruction, one interrupt acceptance or one HALT M1 cycle; returns its
+    /// T-states.
+    pub fn step<B: Bus>(&mut self, bus: &mut B) -> u32 {
+        let start = self.t;
+        let kind = self.step_inner(bus);
+        self.last_kind = Some(kind);
+        (self.t - start).0 as u32
+    }
+
+    /// Runs until the clock reaches `until` (the last instruction may end past it).
+    pub fn run_until<B: Bus>(&mut self, bus: &mut B, until: Tstates) {
+        while self.t < until {
+            self.step_inner(bus);
+        }
+    }
+
+    #[inline(always)]
+    fn step_inner<B: Bus>(&mut self, bus: &mut B) -> StepKind {
+        if self.pending_prefix != HL {
+            let idx = self.pending_prefix;
+            self.pending_prefix = HL;
+            self.begin_instruction();
+            return self.run_prefixed(bus, idx);
+        }
+        let sample = Tstates(self.t.0.saturating_sub(1));
+        if bus.nmi_edge(sample) {
+            self.accept_nmi(bus);
+            return StepKind::Nmi;
+        }
+        if self.regs.iff1 && !self.regs.ei && bus.int_line(sample) {
+            self.accept_int(bus);
+            return StepKind::Interrupt;
+        }
+        self.begin_instruction();
+        if self.regs.halted {
+            // HALT: an opcode fetch at PC whose byte is ignored; PC does not move.
+            self.m1_at(bus, self.regs.pc);
+            return StepKind::Halted;
+        }
+        let op = self.m1(bus);
+        match op {
+            0xDD => self.run_prefixed(bus, IX),
+            0xFD => self.run_prefixed(bus, IY),
+            0xCB => {
+                self.exec_cb(bus);
+                StepKind::Instruction
+            }
+            0xED => {
+                self.exec_ed(bus);
+                StepKind::Instruction
+            }
+            _ => {
+                self.exec::<HL, B>(bus, op);
+                StepKind::Instruction
+            }
+        }
+    }
+
+    /// After a DD/FD prefix: fetch the opcode and run it with HL replaced by IX or IY.
+    #[inline(always)]
+    fn run_prefixed<B: Bus>(&mut self, bus: &mut B, idx: u8) -> StepKind {
+        let op = self.m1(bus);
+        match op {
+            0xDD => {
+                self.pending_prefix = IX;
+                StepKind::Prefix
+            }
+            0xFD => {
+                self.pending_prefix = IY;
+                StepKind::Prefix
+            }
+            0xCB => {
+                self.exec_ddcb(bus, idx);
+                StepKind::Instruction
+            }
+            // DD ED: the DD is ignored and the ED instruction runs as usual.
+            0xED => {
+                self.exec_ed(bus);
+                StepKind::Instruction
+            }
+            _ => {
+                if idx == IX {
+                    self.exec::<IX, B>(bus, op);
+                } else {
+                    self.exec::<IY, B>(bus, op);
+                }
+                StepKind::Instruction
+            }
+        }
+    }
+
+    /// Per-instruction bookkeeping of the hidden state: EI delay, the LD A,I flag, Q.
+    #[inline(always)]
+    fn begin_instruction(&mut self) {
+        self.regs.ei = false;
+        self.regs.p = false;
+        self.last_q = self.regs.q;
+        self.regs.q = 0;
+    }
+
+    /// Maskable interrupt acceptance in the current mode.
+    fn accept_int<B: Bus>(&mut self, bus: &mut B) {
+        self.leave_halt_for_interrupt();
+        self.regs.iff1 = false;
+        self.regs.iff2 = false;
+        match self.regs.im {
+            0 => {
+                // M1 with IORQ and two automatic wait states (6 T), then the instruction on
+                // the bus: RST n adds 1 + 3 + 3 for 13 in all.
+                let op = self.int_ack_cycle(bus, 6);
+                match op {
+                    0xDD => {
+                        self.run_prefixed(bus, IX);
+                    }
+                    0xFD => {
+                        self.run_prefixed(bus, IY);
+                    }
+                    0xCB => self.exec_cb(bus),
+                    0xED => self.exec_ed(bus),
+                    _ => self.exec::<HL, B>(bus, op),
+                }
+            }
+            1 => {
+                // 7 T acknowledge (IORQ + 2 waits + 1 for SP), push PC: 13 T.
+                self.int_ack_cycle(bus, 7);
+                self.push16(bus, self.regs.pc);
+                self.regs.pc = 0x0038;
+                self.regs.wz = 0x0038;
+            }
+            _ => {
+                // 7 T acknowledge, push PC (6 T), read the vector (6 T): 19 T.
+                let low = self.int_ack_cycle(bus, 7);
+                self.push16(bus, self.regs.pc);
+                let table = u16::from_be_bytes([self.regs.i, low]);
+                let lo = self.rd(bus, table);
+                let hi = self.rd(bus, table.wrapping_add(1));
+                let target = u16::from_le_bytes([lo, hi]);
+                self.regs.pc = target;
+                self.regs.wz = target;
+            }
+        }
+    }
+
+    /// NMI: a 5 T dummy opcode fetch, push PC, jump to 0066h: 11 T. IFF2 keeps the old IFF1.
+    fn accept_nmi<B: Bus>(&mut self, bus: &mut B) {
+        self.leave_halt_for_interrupt();
+        self.regs.iff1 = false;
+        self.m1_at(bus, self.regs.pc);
+        self.idle(1);
+        self.push16(bus, self.regs.pc);
+        self.regs.pc = 0x0066;
+        self.regs.wz = 0x0066;
+    }
+
+    #[inline(always)]
+    fn leave_halt_for_interrupt(&mut self) {
+        self.regs.halted = false;
+        if self.regs.p {
+            self.regs.f &= !flags::PF;
+        }
+        self.regs.p = false;
+        self.regs.ei = false;
+        self.last_q = self.regs.q;
+        self.regs.q = 0;
+    }
+
+    /// The interrupt acknowledge M1: R counts it like an opcode fetch.
+    fn int_ack_cycle<B: Bus>(&mut self, bus: &mut B, len_t: u64) -> u8 {
+        let t = self.t + 2;
+        let v = bus.int_ack(t);
+        self.t += len_t;
+        if B::HAS_WAIT_STATES {
+            self.t += bus.wait_states(Cycle::IntAck, self.regs.pc, t) as u64;
+        }
+        self.inc_r();
+        v
+    }
+
+    // ---- machine cycles -------------------------------------------------------------------
+
+    #[inline(always)]
+    fn inc_r(&mut self) {
+        let r = self.regs.r;
+        self.regs.r = (r & 0x80) | (r.wrapping_add(1) & 0x7F);
+    }
+
+    /// Opcode fetch at PC: 4 T, PC + 1, R + 1.
+    #[inline(always)]
+    fn m1<B: Bus>(&mut self, bus: &mut B) -> u8 {
+        let pc = self.regs.pc;
+        let op = self.m1_at(bus, pc);
+        self.regs.pc = pc.wrapping_add(1);
+        op
+    }
+
+    #[inline(always)]
+    fn m1_at<B: Bus>(&mut self, bus: &mut B, addr: u16) -> u8 {
+        let t = self.t + 1;
+        let op = bus.fetch(addr, t);
+        self.t += 4;
+        if B::HAS_WAIT_STATES {
+            self.t += bus.wait_states(Cycle::Fetch, addr, t) as u64;
+        }
+        self.inc_r();
+        op
+    }
+
+    /// Memory read: 3 T.
+    #[inline(always)]
+    fn rd<B: Bus>(&mut self, bus: &mut B, addr: u16) -> u8 {
+        let t = self.t + 1;
+        let v = bus.read(addr, t);
+        self.t += 3;
+        if B::HAS_WAIT_STATES {
+            self.t += bus.wait_states(Cycle::MemRead, addr, t) as u64;
+        }
+        v
+    }
+
+    /// Memory write: 3 T.
+    #[inline(always)]
+    fn wr<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
+        let t = self.t + 1;
+        bus.write(addr, v, t);
+        self.t += 3;
+        if B::HAS_WAIT_STATES {
+            self.t += bus.wait_states(Cycle::MemWrite, addr, t) as u64;
+        }
+    }
+
+    /// I/O read: 4 T (one automatic wait state).
+    #[inline(always)]
+    fn io_rd<B: Bus>(&mut self, bus: &mut B, port: u16) -> u8 {
+        let t = self.t + 2;
+        let v = bus.input(port, t);
+        self.t += 4;
+        if B::HAS_WAIT_STATES {
+            self.t += bus.wait_states(Cycle::IoRead, port, t) as u64;
+        }
+        v
+    }
+
+    /// I/O write: 4 T.
+    #[inline(always)]
+    fn io_wr<B: Bus>(&mut self, bus: &mut B, port: u16, v: u8) {
+        let t = self.t + 2;
+        bus.output(port, v, t);
+        self.t += 4;
+        if B::HAS_WAIT_STATES {
+            self.t += bus.wait_states(Cycle::IoWrite, port, t) as u64;
+        }
+    }
+
+    /// Internal T-states with no bus access.
+    #[inline(always)]
+    fn idle(&mut self, n: u64) {
+        self.t += n;
+    }
+
+    /// The byte at PC (an operand): 3 T, PC + 1.
+    #[inline(always)]
+    fn imm<B: Bus>(&mut self, bus: &mut B) -> u8 {
+        let pc = self.regs.pc;
+        let v = self.rd(bus, pc);
+        self.regs.pc = pc.wrapping_add(1);
+        v
+    }
+
+    /// A little-endian word at PC: 6 T.
+    #[inline(always)]
+    fn imm16<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let lo = self.imm(bus);
+        let hi = self.imm(bus);
+        u16::from_le_bytes([lo, hi])
+    }
+
+    /// Push: high byte to SP-1, then low byte to SP-2: 6 T.
+    #[inline(always)]
+    fn push16<B: Bus>(&mut self, bus: &mut B, v: u16) {
+        let [hi, lo] = v.to_be_bytes();
+        let sp = self.regs.sp.wrapping_sub(1);
+        self.wr(bus, sp, hi);
+        let sp = sp.wrapping_sub(1);
+        self.wr(bus, sp, lo);
+        self.regs.sp = sp;
+    }
+
+    /// Pop: low byte from SP, high from SP+1: 6 T.
+    #[inline(always)]
+    fn pop16<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let sp = self.regs.sp;
+        let lo = self.rd(bus, sp);
+        let hi = self.rd(bus, sp.wrapping_add(1));
+        self.regs.sp = sp.wrapping_add(2);
+        u16::from_le_bytes([lo, hi])
     }
 }
