@@ -1,0 +1,377 @@
+//! Known-answer tests for interrupts across instructions: what a single-instruction suite
+//! cannot see. Expected values come from the Zilog Z80 CPU User Manual (UM0080, "Interrupt
+//! Response" and the instruction tables) and Sean Young, "The Undocumented Z80 Documented"
+//! (v0.91, sections 5.x on interrupts, HALT, R and the LD A,I/LD A,R bug).
+//!
+//! Acceptance cycles (UM0080):
+//!
+//! | response | machine cycles                                    | T-states |
+//! |----------|---------------------------------------------------|----------|
+//! | IM 0 RST | acknowledge M1 of 6 (4 + 2 wait), MW 3 + 1, MW 3  | 13       |
+//! | IM 1     | acknowledge M1 of 7 (4 + 2 wait + 1), MW 3, MW 3  | 13       |
+//! | IM 2     | acknowledge M1 of 7, MW 3, MW 3, MR 3, MR 3       | 19       |
+//! | NMI      | M1 of 5 (byte ignored), MW 3, MW 3                | 11       |
+//!
+//! so the pushes land at `s + 8` (PC high byte, to SP-1) and `s + 11` (low byte, to SP-2) for
+//! IM 0/1/2 and at `s + 6`, `s + 9` for NMI, where `s` is the T-state the response starts and a
+//! memory cycle is reported one T-state after it starts (emu/src/bus.rs). The acknowledge is
+//! reported at `s + 2`.
+//!
+//! The interrupt lines change in the middle of machine cycles here, never on an instruction
+//! boundary, so whether the core samples at the last T-state of an instruction or at the
+//! first of the next makes no difference to the expected answers.
+
+mod kat_support;
+use kat_support::{acc, cpu_at, run_to, Kind, RecBus};
+use robo80_emu::Z80;
+
+const P_V: u8 = 0x04;
+
+fn enable(cpu: &mut Z80, im: u8) {
+    cpu.regs.iff1 = true;
+    cpu.regs.iff2 = true;
+    cpu.regs.im = im;
+}
+
+fn steps(cpu: &mut Z80, bus: &mut RecBus, n: usize) -> Vec<u32> {
+    (0..n).map(|_| cpu.step(bus)).collect()
+}
+
+/// EI; NOP with /INT asserted all along: EI enables, but no maskable interrupt is accepted
+/// until the instruction after EI has run (UM0080, EI: "interrupts are not sampled until
+/// after the instruction following EI").
+#[test]
+fn ei_delays_acceptance_until_after_the_next_instruction() {
+    let mut bus = RecBus::with(0x0100, &[0xFB, 0x00, 0x00]); // EI; NOP; NOP
+    bus.int_from(0);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    cpu.regs.im = 1;
+
+    // EI (4), NOP (4), then IM 1 acceptance (13).
+    assert_eq!(steps(&mut cpu, &mut bus, 3), [4, 4, 13]);
+    assert_eq!(cpu.t.0, 21);
+    assert_eq!(cpu.regs.pc, 0x0038);
+    assert_eq!(cpu.regs.sp, 0x7FFE);
+    assert_eq!(bus.word(0x7FFE), 0x0102, "pushed the address after the NOP");
+    assert!(!cpu.regs.iff1 && !cpu.regs.iff2, "acceptance resets both flip-flops");
+    // M1 of EI, M1 of NOP, the acknowledge (an M1 too): R + 3.
+    assert_eq!(cpu.regs.r, 3);
+    // Bus timing of the response that started at T = 8.
+    let tail: Vec<_> = bus.log.iter().copied().filter(|a| a.t >= 8).collect();
+    assert_eq!(
+        tail,
+        [
+            acc(Kind::Ack, 0, 0xFF, 10),
+            acc(Kind::Write, 0x7FFF, 0x01, 16),
+            acc(Kind::Write, 0x7FFE, 0x02, 19)
+        ]
+    );
+}
+
+/// EI; EI; EI; NOP: each EI renews the delay, so the interrupt comes after the NOP.
+#[test]
+fn a_chain_of_ei_keeps_delaying_acceptance() {
+    let mut bus = RecBus::with(0x0100, &[0xFB, 0xFB, 0xFB, 0x00, 0x00]);
+    bus.int_from(0);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    cpu.regs.im = 1;
+
+    assert_eq!(steps(&mut cpu, &mut bus, 5), [4, 4, 4, 4, 13]);
+    assert_eq!(bus.word(0x7FFE), 0x0104);
+    assert_eq!(bus.of(Kind::Ack).len(), 1);
+    assert_eq!(bus.of(Kind::Ack)[0].t, 16 + 2);
+}
+
+/// EI; DI; NOP; NOP with /INT asserted: DI runs inside EI's delay and wins; nothing is taken.
+#[test]
+fn di_inside_the_ei_delay_blocks_the_interrupt() {
+    let mut bus = RecBus::with(0x0100, &[0xFB, 0xF3, 0x00, 0x00]);
+    bus.int_from(0);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    cpu.regs.im = 1;
+
+    assert_eq!(steps(&mut cpu, &mut bus, 4), [4, 4, 4, 4]);
+    assert_eq!(cpu.regs.pc, 0x0104);
+    assert!(!cpu.regs.iff1 && !cpu.regs.iff2);
+    assert!(bus.of(Kind::Ack).is_empty());
+    assert!(bus.of(Kind::Write).is_empty());
+}
+
+/// With IFF1 = 0 an asserted /INT is ignored for good.
+#[test]
+fn a_disabled_cpu_ignores_int() {
+    let mut bus = RecBus::with(0x0100, &[0x00; 8]);
+    bus.int_from(0);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    cpu.regs.im = 1;
+    assert_eq!(steps(&mut cpu, &mut bus, 8), [4; 8]);
+    assert_eq!(cpu.regs.pc, 0x0108);
+    assert!(bus.of(Kind::Ack).is_empty());
+}
+
+/// HALT, then /INT asserted at T = 18: HALT takes 4 T, then NOP M1 cycles of 4 T each with PC
+/// held at HALT + 1 and R counting (Young, 5.4); the cycle 16..20 is the last one, the
+/// response starts at 20 and pushes HALT + 1.
+#[test]
+fn halt_runs_nop_cycles_until_an_interrupt_and_pushes_the_address_after_halt() {
+    let mut bus = RecBus::with(0x0100, &[0x76]); // HALT
+    bus.int_from(18);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+
+    assert_eq!(cpu.step(&mut bus), 4);
+    assert!(cpu.regs.halted);
+    assert_eq!(cpu.regs.pc, 0x0101);
+    for k in 1..=4u8 {
+        assert_eq!(cpu.step(&mut bus), 4, "HALT NOP cycle {k}");
+        assert!(cpu.regs.halted);
+        assert_eq!(cpu.regs.pc, 0x0101, "PC stays at HALT + 1");
+        assert_eq!(cpu.regs.r, 1 + k, "R counts every HALT M1 cycle");
+    }
+    assert_eq!(cpu.t.0, 20);
+    assert_eq!(cpu.step(&mut bus), 13);
+    assert!(!cpu.regs.halted);
+    assert_eq!(cpu.t.0, 33);
+    assert_eq!(cpu.regs.pc, 0x0038);
+    assert_eq!(bus.word(0x7FFE), 0x0101);
+    assert_eq!(cpu.regs.r, 6);
+    assert_eq!(
+        bus.of(Kind::Write),
+        [acc(Kind::Write, 0x7FFF, 0x01, 28), acc(Kind::Write, 0x7FFE, 0x01, 31)]
+    );
+    assert_eq!(bus.of(Kind::Ack), [acc(Kind::Ack, 0, 0xFF, 22)]);
+}
+
+/// IM 1: RST 38h, 13 T; WZ = 0038h like RST (Fuse z80 core: MEMPTR set on every jump).
+#[test]
+fn im1_acceptance_takes_13_t_and_jumps_to_0038h() {
+    let mut bus = RecBus::with(0x0100, &[0x00]);
+    bus.int_from(0);
+    bus.ack_byte = 0x12; // ignored in IM 1
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+
+    assert_eq!(cpu.step(&mut bus), 13);
+    assert_eq!((cpu.regs.pc, cpu.regs.sp, cpu.regs.wz), (0x0038, 0x7FFE, 0x0038));
+    assert_eq!(bus.word(0x7FFE), 0x0100);
+    assert_eq!(cpu.regs.r, 1);
+    assert_eq!(cpu.regs.im, 1);
+}
+
+/// IM 2: the vector is read from I << 8 | (bus byte), 19 T, PC pushed first.
+/// I = 80h, bus byte 20h: the table entry at 8020h holds 9000h.
+#[test]
+fn im2_reads_the_vector_from_i_and_the_bus_byte() {
+    let mut bus = RecBus::with(0x0100, &[0x00]);
+    bus.load(0x8020, &[0x00, 0x90]);
+    bus.int_from(0);
+    bus.ack_byte = 0x20;
+    let mut cpu = cpu_at(0x0100, 0x7000);
+    enable(&mut cpu, 2);
+    cpu.regs.i = 0x80;
+
+    assert_eq!(cpu.step(&mut bus), 19);
+    assert_eq!(cpu.regs.pc, 0x9000);
+    // WZ holds the address jumped to (it was loaded through WZ, as for JP nn).
+    assert_eq!(cpu.regs.wz, 0x9000);
+    assert_eq!(cpu.regs.sp, 0x6FFE);
+    assert_eq!(bus.word(0x6FFE), 0x0100);
+    assert!(!cpu.regs.iff1 && !cpu.regs.iff2);
+    assert_eq!(cpu.regs.r, 1);
+    assert_eq!(
+        bus.log,
+        [
+            acc(Kind::Ack, 0, 0x20, 2),
+            acc(Kind::Write, 0x6FFF, 0x01, 8),
+            acc(Kind::Write, 0x6FFE, 0x00, 11),
+            acc(Kind::Read, 0x8020, 0x00, 14),
+            acc(Kind::Read, 0x8021, 0x90, 17),
+        ]
+    );
+}
+
+/// IM 0 with RST 38h (FFh, what an open bus reads) on the data bus: 13 T, like IM 1.
+#[test]
+fn im0_executes_rst_38h_from_the_bus_in_13_t() {
+    let mut bus = RecBus::with(0x0100, &[0x00]);
+    bus.int_from(0);
+    bus.ack_byte = 0xFF;
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 0);
+
+    assert_eq!(cpu.step(&mut bus), 13);
+    assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0038, 0x7FFE));
+    assert_eq!(bus.word(0x7FFE), 0x0100);
+    assert_eq!(bus.of(Kind::Ack), [acc(Kind::Ack, 0, 0xFF, 2)]);
+    assert_eq!(
+        bus.of(Kind::Write),
+        [acc(Kind::Write, 0x7FFF, 0x01, 8), acc(Kind::Write, 0x7FFE, 0x00, 11)]
+    );
+    assert!(bus.of(Kind::Fetch).is_empty(), "the instruction comes from the acknowledge");
+}
+
+/// IM 0 with RST 10h (D7h) on the bus: the byte decides the target.
+#[test]
+fn im0_executes_the_rst_the_device_supplies() {
+    let mut bus = RecBus::with(0x0100, &[0x00]);
+    bus.int_from(0);
+    bus.ack_byte = 0xD7;
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 0);
+    assert_eq!(cpu.step(&mut bus), 13);
+    assert_eq!(cpu.regs.pc, 0x0010);
+    assert_eq!(bus.word(0x7FFE), 0x0100);
+}
+
+/// NMI edge at T = 6 (inside the second NOP): taken after it, 11 T to 0066h; IFF1 reset, IFF2
+/// keeps the old IFF1 (UM0080, "Non-maskable interrupt"); RETN copies IFF2 back into IFF1.
+#[test]
+fn nmi_takes_11_t_and_retn_restores_iff1_from_iff2() {
+    let mut bus = RecBus::with(0x0100, &[0x00, 0x00, 0x00]);
+    bus.load(0x0066, &[0xED, 0x45]); // RETN
+    bus.nmi_at = Some(6);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+
+    assert_eq!(steps(&mut cpu, &mut bus, 3), [4, 4, 11]);
+    assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0066, 0x7FFE));
+    assert_eq!(bus.word(0x7FFE), 0x0102);
+    assert!(!cpu.regs.iff1, "NMI resets IFF1");
+    assert!(cpu.regs.iff2, "NMI keeps IFF2");
+    assert_eq!(cpu.regs.r, 3);
+    assert_eq!(
+        bus.of(Kind::Write),
+        [acc(Kind::Write, 0x7FFF, 0x01, 14), acc(Kind::Write, 0x7FFE, 0x02, 17)]
+    );
+    assert!(bus.of(Kind::Ack).is_empty(), "an NMI has no acknowledge cycle");
+
+    // RETN: M1 4 + M1 4 + MR 3 + MR 3 = 14.
+    assert_eq!(cpu.step(&mut bus), 14);
+    assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0102, 0x8000));
+    assert!(cpu.regs.iff1 && cpu.regs.iff2);
+    assert_eq!(cpu.t.0, 8 + 11 + 14);
+}
+
+/// NMI during HALT: edge at T = 10 (in the HALT cycle 8..12), response at 12, pushes HALT + 1.
+#[test]
+fn nmi_wakes_a_halted_cpu() {
+    let mut bus = RecBus::with(0x0100, &[0x76, 0x00]); // HALT; NOP
+    bus.load(0x0066, &[0xED, 0x45]); // RETN
+    bus.nmi_at = Some(10);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+
+    assert_eq!(steps(&mut cpu, &mut bus, 4), [4, 4, 4, 11]);
+    assert!(!cpu.regs.halted);
+    assert_eq!(cpu.regs.pc, 0x0066);
+    assert_eq!(bus.word(0x7FFE), 0x0101);
+    assert!(!cpu.regs.iff1 && cpu.regs.iff2);
+    assert_eq!(
+        bus.of(Kind::Write),
+        [acc(Kind::Write, 0x7FFF, 0x01, 18), acc(Kind::Write, 0x7FFE, 0x01, 21)]
+    );
+    // RETN back to the NOP after the HALT, which then runs.
+    assert_eq!(steps(&mut cpu, &mut bus, 2), [14, 4]);
+    assert_eq!(cpu.regs.pc, 0x0102);
+    assert!(cpu.regs.iff1);
+    assert!(!cpu.regs.halted);
+}
+
+/// NMI wins over an asserted /INT, even with interrupts enabled.
+#[test]
+fn nmi_has_priority_over_int() {
+    let mut bus = RecBus::with(0x0100, &[0x00]);
+    bus.int_from(0);
+    bus.nmi_at = Some(0);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+    assert_eq!(cpu.step(&mut bus), 11);
+    assert_eq!(cpu.regs.pc, 0x0066);
+    // IFF1 is now 0, so the still-asserted /INT must wait: the next step is the RETN-less NOP
+    // at 0066h (memory is 0 there).
+    assert_eq!(cpu.step(&mut bus), 4);
+    assert_eq!(cpu.regs.pc, 0x0067);
+}
+
+/// LD A,I copies IFF2 into P/V; on an NMOS Z80, if an interrupt is accepted right after it,
+/// P/V reads 0 instead (Young, 5.x: "interrupt during LD A,I / LD A,R").
+/// I = 55h: S 0, Z 0, bits 5 and 3 of 55h are 0, H 0, N 0, C 0 (F was 0): F = P/V only.
+#[test]
+fn an_interrupt_right_after_ld_a_i_clears_p_v() {
+    // Control: no interrupt, P/V = IFF2 = 1.
+    let mut bus = RecBus::with(0x0100, &[0xED, 0x57, 0x00]); // LD A,I; NOP
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+    cpu.regs.i = 0x55;
+    assert_eq!(cpu.step(&mut bus), 9);
+    assert_eq!((cpu.regs.a, cpu.regs.f), (0x55, P_V));
+
+    // /INT asserted at T = 4, inside LD A,I (0..9): accepted right after it.
+    let mut bus = RecBus::with(0x0100, &[0xED, 0x57, 0x00]);
+    bus.int_from(4);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+    cpu.regs.i = 0x55;
+    assert_eq!(steps(&mut cpu, &mut bus, 2), [9, 13]);
+    assert_eq!(cpu.regs.pc, 0x0038);
+    assert_eq!(bus.word(0x7FFE), 0x0102);
+    assert_eq!((cpu.regs.a, cpu.regs.f), (0x55, 0x00), "P/V cleared by the acceptance");
+}
+
+/// The same for LD A,R (ED 5F, 9 T).
+#[test]
+fn an_interrupt_right_after_ld_a_r_clears_p_v() {
+    let mut bus = RecBus::with(0x0100, &[0xED, 0x5F, 0x00]);
+    bus.int_from(4);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+    assert_eq!(steps(&mut cpu, &mut bus, 2), [9, 13]);
+    assert_eq!(cpu.regs.f & P_V, 0);
+    // R was 0; LD A,R reads it after its two M1 cycles: A = 2.
+    assert_eq!(cpu.regs.a, 2);
+}
+
+/// An interrupt after any other instruction leaves F alone: P/V set by SCF-free code stays.
+#[test]
+fn an_interrupt_after_an_ordinary_instruction_keeps_p_v() {
+    // XOR A: A = 0, F = Z | P/V (even parity) = 44h.
+    let mut bus = RecBus::with(0x0100, &[0xAF, 0x00]);
+    bus.int_from(2);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+    assert_eq!(steps(&mut cpu, &mut bus, 2), [4, 13]);
+    assert_eq!(cpu.regs.f, 0x44);
+}
+
+/// A whole interrupt round trip: HALT, IM 1 response, ISR EI; RETI, back after the HALT.
+///
+/// ```text
+/// 0100 76     HALT          4
+///             (HALT M1)     4     /INT asserted at T = 6, released by the acknowledge
+///             (IM 1)       13
+/// 0038 FB     EI            4
+/// 0039 ED 4D  RETI         14     (M1 4, M1 4, MR 3, MR 3)
+/// 0101 00     NOP           4
+///                         ---
+///                          43
+/// ```
+#[test]
+fn reti_returns_to_the_instruction_after_halt() {
+    let mut bus = RecBus::with(0x0100, &[0x76, 0x00]);
+    bus.load(0x0038, &[0xFB, 0xED, 0x4D]);
+    bus.int_from(6);
+    bus.ack_releases_int = true;
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+
+    let t = run_to(&mut cpu, &mut bus, 0x0101, 10);
+    assert_eq!(t, [4, 4, 13, 4, 14]);
+    assert!(!cpu.regs.halted);
+    assert_eq!(cpu.step(&mut bus), 4);
+    assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0102, 0x8000));
+    assert!(cpu.regs.iff1 && cpu.regs.iff2);
+    assert_eq!(cpu.t.0, 43);
+    // M1 cycles: HALT, HALT NOP, acknowledge, EI, ED, 4D, NOP.
+    assert_eq!(cpu.regs.r, 7);
+    assert_eq!(bus.of(Kind::Ack).len(), 1);
+}
