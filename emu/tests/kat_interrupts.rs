@@ -22,7 +22,7 @@
 //! first of the next makes no difference to the expected answers.
 
 mod kat_support;
-use kat_support::{acc, cpu_at, run_to, Kind, RecBus};
+use kat_support::{acc, cpu_at, Kind, RecBus};
 use robo80_emu::Z80;
 
 const P_V: u8 = 0x04;
@@ -364,8 +364,8 @@ fn reti_returns_to_the_instruction_after_halt() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 1);
 
-    let t = run_to(&mut cpu, &mut bus, 0x0101, 10);
-    assert_eq!(t, [4, 4, 13, 4, 14]);
+    assert_eq!(steps(&mut cpu, &mut bus, 5), [4, 4, 13, 4, 14]);
+    assert_eq!(cpu.regs.pc, 0x0101);
     assert!(!cpu.regs.halted);
     assert_eq!(cpu.step(&mut bus), 4);
     assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0102, 0x8000));

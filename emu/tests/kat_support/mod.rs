@@ -128,11 +128,14 @@ impl Bus for RecBus {
     }
 }
 
-/// A core at PC = `pc`, SP = `sp`, everything else as after `Z80::new()`.
+/// A core at PC = `pc`, SP = `sp`, A = F = 0 (power-on leaves AF = FFFFh; the expected
+/// flags in the tests are worked out from F = 0), everything else as after `Z80::new()`.
 pub fn cpu_at(pc: u16, sp: u16) -> Z80 {
     let mut cpu = Z80::new();
     cpu.regs.pc = pc;
     cpu.regs.sp = sp;
+    cpu.regs.a = 0;
+    cpu.regs.f = 0;
     cpu
 }
 
