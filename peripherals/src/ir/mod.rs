@@ -1,0 +1,342 @@
+//! IR modem and UART: 8N1 at 1200 baud on one of five carriers.
+//!
+//! Paper: "frequency division multiplexed, with each robot having its own channel. The
+//! carriers of these channels range from 220kHz to 400kHz ... Data is transceived at 1200 baud
+//! (120 bytes per second) using differential phase shift keying ... The processor receives an
+//! interrupt when the receiver detects a byte of data from another robot."
+//!
+//! Bit timing (8 MHz): one bit = 8,000,000 / 1200 = 6,666 2/3 T = 833.33 us; one frame (start,
+//! 8 data LSB first, stop) = 66,666 2/3 T = 8.333 ms. Times are kept in thirds of a T-state
+//! (one bit = 20,000 thirds), so back-to-back frames never drift; a bit is stamped with the
+//! T-state it starts in (rounded down).
+//!
+//! The modem is modelled at the bit level: [`IrModem::take_tx_bits`] hands the world the
+//! timed bits `(t, channel, bit)` the transmitter keys onto its carrier; the world delivers
+//! them (with a per-bit error probability from the link geometry) to other robots'
+//! [`IrModem::receive_bits`]. The receiver demodulates only its tuned channel and samples each
+//! bit at its middle, as a UART with a 16x clock does.
+//!
+//! Parts (1997): the UART is a Zilog Z84C40 SIO-class or an 82C51A-class USART cut down to
+//! the registers below; the modem is an FM/DPSK receiver IC with its local oscillator set by
+//! a DAC from CHANNEL.RX_CH.
+
+use crate::device::Device;
+use crate::error::PeripheralError;
+use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::rng;
+use rand_pcg::Pcg32;
+use std::collections::VecDeque;
+
+/// The five carrier channels, Hz (GUIDE: five robots at 220/265/310/355/400 kHz).
+pub const CARRIERS_HZ: [u32; 5] = [220_000, 265_000, 310_000, 355_000, 400_000];
+/// Baud rate.
+pub const BAUD: u64 = 1200;
+/// One bit in thirds of a T-state: 3 * 8,000,000 / 1200 = 20,000.
+pub const BIT_THIRDS: u64 = 3 * crate::time::CLOCK_HZ / BAUD;
+/// Bits per frame (8N1).
+pub const FRAME_BITS: u64 = 10;
+
+/// T-state at which bit `k` of a frame starting at `start_thirds` begins.
+pub fn bit_start_t(start_thirds: u64, k: u64) -> u64 {
+    (start_thirds + k * BIT_THIRDS) / 3
+}
+
+/// One bit keyed onto (or received from) a carrier.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct IrBit {
+    /// T-state at which the bit starts.
+    pub t: u64,
+    /// Carrier channel 0..=4.
+    pub channel: u8,
+    pub bit: bool,
+}
+
+const F_DATA: Field = Field::new("DATA", 0, 8, Access::RW, "read: received byte (clears RX_FULL); write: byte to send");
+const F_CARRIER: Field = Field::new("CARRIER", 5, 1, Access::R, "carrier on the tuned channel (within 1.5 bit times)");
+const F_TX_IDLE: Field = Field::new("TX_IDLE", 4, 1, Access::R, "shift register empty, transmitter silent");
+const F_TX_EMPTY: Field = Field::new("TX_EMPTY", 3, 1, Access::R, "transmit holding register may be written");
+const F_FRAMING: Field = Field::new("FRAMING", 2, 1, Access::W1C, "a byte arrived with a 0 stop bit");
+const F_OVERRUN: Field = Field::new("OVERRUN", 1, 1, Access::W1C, "a byte arrived while RX_FULL: the unread byte was overwritten");
+const F_RX_FULL: Field = Field::new("RX_FULL", 0, 1, Access::R, "a received byte waits in DATA");
+const F_ERR_IE: Field = Field::new("ERR_IE", 2, 1, Access::RW, "interrupt on OVERRUN or FRAMING");
+const F_TX_IE: Field = Field::new("TX_IE", 1, 1, Access::RW, "interrupt while TX_EMPTY");
+const F_RX_IE: Field = Field::new("RX_IE", 0, 1, Access::RW, "interrupt while RX_FULL");
+const F_TX_EN: Field = Field::new("TX_EN", 7, 1, Access::RW, "transmitter carrier on");
+const F_TX_CH: Field = Field::new("TX_CH", 4, 3, Access::RW, "transmit carrier 0..4 (220/265/310/355/400 kHz); 5..7 = off");
+const F_RX_CH: Field = Field::new("RX_CH", 0, 3, Access::RW, "receiver tuning 0..4; 5..7 = tuned to nothing");
+
+/// Register table.
+pub static REGISTERS: RegisterBlock = RegisterBlock {
+    device: "ir",
+    title: "IR modem and UART, 8N1 at 1200 baud",
+    registers: &[
+        Register { offset: 0, name: "DATA", doc: "receive / transmit data", fields: &[F_DATA] },
+        Register { offset: 1, name: "STATUS", doc: "UART and modem status", fields: &[F_CARRIER, F_TX_IDLE, F_TX_EMPTY, F_FRAMING, F_OVERRUN, F_RX_FULL] },
+        Register { offset: 2, name: "CTRL", doc: "interrupt enables", fields: &[F_ERR_IE, F_TX_IE, F_RX_IE] },
+        Register { offset: 3, name: "CHANNEL", doc: "carrier selection", fields: &[F_TX_EN, F_TX_CH, F_RX_CH] },
+    ],
+};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Rx {
+    Idle,
+    /// In a frame whose start bit began at `t0_thirds`; `next` is the next bit index (1..=9).
+    Frame { t0_thirds: u64, next: u64, shift: u8 },
+}
+
+/// A byte the receiver completed, for traces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RxByte {
+    /// T-state of the stop bit's sample (when RX_FULL rises).
+    pub t: u64,
+    pub byte: u8,
+    pub framing_error: bool,
+    pub overrun: bool,
+}
+
+/// The modem and UART.
+#[derive(Clone, Debug)]
+pub struct IrModem {
+    now_t: u64,
+    ctrl: u8,
+    channel: u8,
+    status: u8,
+    rx_data: u8,
+    tx_holding: Option<u8>,
+    /// End of the frame in the shift register, thirds of a T-state.
+    tx_busy_until: u64,
+    tx_out: Vec<IrBit>,
+    rx_pending: VecDeque<IrBit>,
+    rx: Rx,
+    last_carrier_t: Option<u64>,
+    rx_log: Vec<RxByte>,
+    errors: Pcg32,
+}
+
+const HALF: u64 = BIT_THIRDS / 2;
+/// A slot with no bit by 3/4 of its width reads as mark (carrier absent = idle line).
+const MARK_DEADLINE: u64 = BIT_THIRDS * 3 / 4;
+/// Bytes kept in the trace log.
+const RX_LOG_MAX: usize = 256;
+
+impl IrModem {
+    pub const DATA: u8 = 0;
+    pub const STATUS: u8 = 1;
+    pub const CTRL: u8 = 2;
+    pub const CHANNEL: u8 = 3;
+
+    /// A modem transmitting and listening on `channel`, carrier on; bit errors from stream
+    /// `IR_BIT_ERRORS` of `seed`.
+    pub fn new(channel: u8, seed: u64) -> Self {
+        let ch = channel.min(7);
+        IrModem {
+            now_t: 0,
+            ctrl: 0,
+            channel: F_TX_EN.put(F_TX_CH.put(F_RX_CH.put(0, ch), ch), 1),
+            status: 0,
+            rx_data: 0,
+            tx_holding: None,
+            tx_busy_until: 0,
+            tx_out: Vec::new(),
+            rx_pending: VecDeque::new(),
+            rx: Rx::Idle,
+            last_carrier_t: None,
+            rx_log: Vec::new(),
+            errors: rng::stream(seed, rng::IR_BIT_ERRORS),
+        }
+    }
+
+    /// Physical output: every bit keyed so far (including bits of a frame still being sent,
+    /// stamped in the future), oldest first. Drains.
+    pub fn take_tx_bits(&mut self) -> Vec<IrBit> {
+        std::mem::take(&mut self.tx_out)
+    }
+
+    /// Physical input: bits arriving from the link, each flipped with `bit_error_prob`
+    /// (drawn in the order given). Bits may arrive ahead of time; each is sampled at its middle.
+    pub fn receive_bits(&mut self, bits: &[IrBit], bit_error_prob: f64) -> Result<(), PeripheralError> {
+        if !(0.0..=1.0).contains(&bit_error_prob) {
+            return Err(PeripheralError::BadProbability(bit_error_prob));
+        }
+        for b in bits {
+            let flip = bit_error_prob > 0.0 && rng::uniform01(&mut self.errors) < bit_error_prob;
+            let b = IrBit { bit: b.bit ^ flip, ..*b };
+            let at = self.rx_pending.partition_point(|p| p.t <= b.t);
+            self.rx_pending.insert(at, b);
+        }
+        Ok(())
+    }
+
+    /// Bytes received so far (last 256), for traces.
+    pub fn rx_log(&self) -> &[RxByte] {
+        &self.rx_log
+    }
+
+    fn tuned(&self) -> Option<u8> {
+        let ch = F_RX_CH.get(self.channel);
+        (ch < 5).then_some(ch)
+    }
+
+    fn start_frame(&mut self, start_thirds: u64, byte: u8) {
+        let ch = F_TX_CH.get(self.channel);
+        if F_TX_EN.get(self.channel) == 1 && ch < 5 {
+            let bits = std::iter::once(false).chain((0..8).map(|i| byte >> i & 1 == 1)).chain(std::iter::once(true));
+            for (k, bit) in bits.enumerate() {
+                self.tx_out.push(IrBit { t: bit_start_t(start_thirds, k as u64), channel: ch, bit });
+            }
+        }
+        self.tx_busy_until = start_thirds + FRAME_BITS * BIT_THIRDS;
+    }
+
+    fn rx_bit(&mut self, bit: bool, sample_thirds: u64) {
+        match self.rx {
+            Rx::Idle => {} // handled by the caller (start bits carry their own time)
+            Rx::Frame { t0_thirds, next, shift } => {
+                if next <= 8 {
+                    let shift = shift | ((bit as u8) << (next - 1));
+                    self.rx = Rx::Frame { t0_thirds, next: next + 1, shift };
+                } else {
+                    let overrun = F_RX_FULL.get(self.status) == 1;
+                    self.rx_data = shift;
+                    self.status = F_RX_FULL.put(self.status, 1);
+                    if overrun {
+                        self.status = F_OVERRUN.put(self.status, 1);
+                    }
+                    if !bit {
+                        self.status = F_FRAMING.put(self.status, 1);
+                    }
+                    if self.rx_log.len() == RX_LOG_MAX {
+                        self.rx_log.remove(0);
+                    }
+                    self.rx_log.push(RxByte { t: sample_thirds.div_ceil(3), byte: shift, framing_error: !bit, overrun });
+                    self.rx = Rx::Idle;
+                }
+            }
+        }
+    }
+
+    fn mark_deadline(&self) -> Option<u64> {
+        match self.rx {
+            Rx::Frame { t0_thirds, next, .. } => Some(t0_thirds + next * BIT_THIRDS + MARK_DEADLINE),
+            Rx::Idle => None,
+        }
+    }
+
+    fn advance_rx(&mut self, now_thirds: u64) {
+        loop {
+            let bit_sample = self.rx_pending.front().map(|b| b.t * 3 + HALF);
+            let mark = self.mark_deadline();
+            let take_bit = match (bit_sample, mark) {
+                (Some(s), Some(m)) => s <= m,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            if take_bit {
+                let s = bit_sample.unwrap_or(0);
+                if s > now_thirds {
+                    break;
+                }
+                let Some(b) = self.rx_pending.pop_front() else { break };
+                if Some(b.channel) != self.tuned() {
+                    continue;
+                }
+                self.last_carrier_t = Some(b.t);
+                match self.rx {
+                    Rx::Idle => {
+                        if !b.bit {
+                            self.rx = Rx::Frame { t0_thirds: b.t * 3, next: 1, shift: 0 };
+                        }
+                    }
+                    Rx::Frame { t0_thirds, next, .. } => {
+                        let idx = (b.t * 3).saturating_sub(t0_thirds).saturating_add(HALF) / BIT_THIRDS;
+                        if idx == next {
+                            self.rx_bit(b.bit, s);
+                        } // else: a second transmitter's bit in a slot already decided: lost
+                    }
+                }
+            } else {
+                let m = mark.unwrap_or(0);
+                if m > now_thirds {
+                    break;
+                }
+                self.rx_bit(true, m);
+            }
+        }
+    }
+
+    fn advance_tx(&mut self, now_thirds: u64) {
+        while self.tx_busy_until <= now_thirds {
+            match self.tx_holding.take() {
+                Some(b) => self.start_frame(self.tx_busy_until, b),
+                None => break,
+            }
+        }
+    }
+}
+
+impl Device for IrModem {
+    fn registers(&self) -> &'static RegisterBlock {
+        &REGISTERS
+    }
+
+    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+        self.advance_to(now_t);
+        match offset {
+            Self::DATA => {
+                self.status = F_RX_FULL.put(self.status, 0);
+                self.rx_data
+            }
+            Self::STATUS => {
+                let now3 = self.now_t * 3;
+                let carrier = self.last_carrier_t.is_some_and(|t| now3 < t * 3 + BIT_THIRDS * 3 / 2);
+                let mut s = self.status;
+                s = F_TX_EMPTY.put(s, self.tx_holding.is_none() as u8);
+                s = F_TX_IDLE.put(s, (self.tx_holding.is_none() && self.tx_busy_until <= now3) as u8);
+                F_CARRIER.put(s, carrier as u8)
+            }
+            Self::CTRL => self.ctrl,
+            Self::CHANNEL => self.channel,
+            _ => 0xFF,
+        }
+    }
+
+    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+        self.advance_to(now_t);
+        let Some(r) = REGISTERS.register(offset) else { return };
+        match offset {
+            Self::DATA => {
+                let now3 = self.now_t * 3;
+                if self.tx_busy_until <= now3 && self.tx_holding.is_none() {
+                    self.start_frame(now3, value);
+                } else if self.tx_holding.is_none() {
+                    self.tx_holding = Some(value);
+                } // holding full: the byte is lost (the firmware must wait for TX_EMPTY)
+            }
+            Self::STATUS => self.status = r.apply_write(self.status, value),
+            Self::CTRL => self.ctrl = r.apply_write(self.ctrl, value),
+            _ => self.channel = r.apply_write(self.channel, value),
+        }
+    }
+
+    fn advance_to(&mut self, now_t: u64) {
+        self.now_t = self.now_t.max(now_t);
+        let now3 = self.now_t * 3;
+        self.advance_tx(now3);
+        self.advance_rx(now3);
+    }
+
+    fn next_event_t(&self) -> Option<u64> {
+        let tx = self.tx_holding.map(|_| self.tx_busy_until.div_ceil(3));
+        let bit = self.rx_pending.front().map(|b| (b.t * 3 + HALF).div_ceil(3));
+        let mark = self.mark_deadline().map(|m| m.div_ceil(3));
+        [tx, bit, mark].into_iter().flatten().min()
+    }
+
+    fn irq(&self) -> bool {
+        let rx = F_RX_IE.get(self.ctrl) == 1 && F_RX_FULL.get(self.status) == 1;
+        let tx = F_TX_IE.get(self.ctrl) == 1 && self.tx_holding.is_none();
+        let err = F_ERR_IE.get(self.ctrl) == 1 && (F_OVERRUN.get(self.status) | F_FRAMING.get(self.status)) == 1;
+        rx || tx || err
+    }
+}

@@ -1,0 +1,217 @@
+//! D.c. motor with in-line gearbox driving one back wheel.
+//!
+//! ```text
+//!   electrical:  L di/dt = v - R i - Ke w          (first order, tau_e = L/R = 0.2 ms)
+//!   mechanical:  J dw/dt = Kt i - b w - Tc sgn(w)  (first order, tau_m = J/(Kt Ke/R + b) = 40.5 ms)
+//!   wheel:       v_wheel = w / G * r_wheel
+//! ```
+//!
+//! Nominal values (proposed: a small 6 V ferrite motor of the Mabuchi RE-260 class with a 20:1
+//! in-line gearbox and a 50 mm wheel):
+//!
+//! | quantity | value |
+//! |---|---|
+//! | R (winding + two MOSFETs) | 3.0 ohm |
+//! | L | 0.6 mH |
+//! | Ke = Kt | 6.5 mV s/rad = 6.5 mN m/A (no-load 923 rad/s = 8,800 rpm at 6 V) |
+//! | J (rotor + half the 600 g robot reflected through the gearbox) | 6.2e-7 kg m^2 |
+//! | b (viscous, gearbox) | 1.2e-6 N m s/rad |
+//! | Tc (Coulomb: gearbox and rolling) | 0.8 mN m |
+//! | G | 20 |
+//! | wheel radius | 25 mm |
+//!
+//! Steady state at full forward on 6 V:
+//! `w = (Kt V/R - Tc) / (Kt Ke/R + b) = (0.013 - 0.0008) / (1.40833e-5 + 1.2e-6) = 798.26 rad/s`,
+//! wheel `798.26 / 20 * 25 mm = 997.8 mm/s`, the paper's "up to 1 m/s".
+//!
+//! Integration: over each PWM phase the bridge state is constant; the current is advanced by
+//! the exact exponential solution with w frozen, the speed by Euler with the phase's mean
+//! current (phases are at most 120 us, 1/340 of tau_m). In coast the current decays through
+//! the body diodes (0.7 V each) against the supply and stops at zero.
+
+use crate::motor::BridgeState;
+use crate::rng;
+use rand_pcg::Pcg32;
+
+/// Motor, gearbox and wheel parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorParams {
+    pub r_ohm: f64,
+    pub l_h: f64,
+    pub ke_v_s_rad: f64,
+    pub j_kg_m2: f64,
+    pub b_nm_s_rad: f64,
+    pub coulomb_nm: f64,
+    pub gear_ratio: f64,
+    pub wheel_radius_mm: f64,
+    pub diode_v: f64,
+}
+
+impl MotorParams {
+    /// The nominal motor (table above).
+    pub const NOMINAL: MotorParams = MotorParams {
+        r_ohm: 3.0,
+        l_h: 0.6e-3,
+        ke_v_s_rad: 6.5e-3,
+        j_kg_m2: 6.2e-7,
+        b_nm_s_rad: 1.2e-6,
+        coulomb_nm: 0.8e-3,
+        gear_ratio: 20.0,
+        wheel_radius_mm: 25.0,
+        diode_v: 0.7,
+    };
+
+    /// A production sample: R, Ke and Tc each scaled by `1 + spread * g`, g standard normal
+    /// clipped to +-3, drawn from `rng`. `spread` 0.03 gives the few-percent spread of cheap
+    /// motors that makes two "equal" wheels drift.
+    pub fn mismatched(&self, rng: &mut Pcg32, spread: f64) -> MotorParams {
+        let spread = if spread.is_finite() { spread.clamp(0.0, 0.3) } else { 0.0 };
+        let mut k = || 1.0 + spread * rng::gaussian(rng).clamp(-3.0, 3.0);
+        MotorParams { r_ohm: self.r_ohm * k(), ke_v_s_rad: self.ke_v_s_rad * k(), coulomb_nm: self.coulomb_nm * k(), ..*self }
+    }
+
+    /// Motor `index` of a robot seeded `seed`, with 3 % mismatch (stream MOTOR_MISMATCH + index).
+    pub fn sample(seed: u64, index: u64) -> MotorParams {
+        Self::NOMINAL.mismatched(&mut rng::stream(seed, rng::MOTOR_MISMATCH + index), 0.03)
+    }
+
+    /// Steady wheel speed in mm/s for a constant `volts` across the motor (forward).
+    pub fn steady_speed_mm_s(&self, volts: f64) -> f64 {
+        let kt = self.ke_v_s_rad;
+        let w = (kt * volts / self.r_ohm - self.coulomb_nm) / (kt * self.ke_v_s_rad / self.r_ohm + self.b_nm_s_rad);
+        w.max(0.0) / self.gear_ratio * self.wheel_radius_mm
+    }
+
+    /// Mechanical time constant, s.
+    pub fn tau_m_s(&self) -> f64 {
+        self.j_kg_m2 / (self.ke_v_s_rad * self.ke_v_s_rad / self.r_ohm + self.b_nm_s_rad)
+    }
+}
+
+/// The motor's state.
+#[derive(Clone, Debug)]
+pub struct DcMotor {
+    p: MotorParams,
+    i_a: f64,
+    w_rad_s: f64,
+    travel_mm: f64,
+}
+
+impl DcMotor {
+    pub fn new(p: MotorParams) -> Self {
+        DcMotor { p, i_a: 0.0, w_rad_s: 0.0, travel_mm: 0.0 }
+    }
+
+    pub fn params(&self) -> &MotorParams {
+        &self.p
+    }
+
+    /// No current, no motion.
+    pub fn at_rest(&self) -> bool {
+        self.i_a == 0.0 && self.w_rad_s == 0.0
+    }
+
+    pub fn current_a(&self) -> f64 {
+        self.i_a
+    }
+
+    pub fn wheel_speed_mm_s(&self) -> f64 {
+        self.w_rad_s / self.p.gear_ratio * self.p.wheel_radius_mm
+    }
+
+    pub fn wheel_travel_mm(&self) -> f64 {
+        self.travel_mm
+    }
+
+    /// Advance `dt_s` seconds with the bridge in `state` on a `supply_v` supply.
+    pub fn step(&mut self, state: BridgeState, supply_v: f64, dt_s: f64) {
+        if dt_s <= 0.0 {
+            return;
+        }
+        let p = self.p;
+        let tau_e = p.l_h / p.r_ohm;
+        let emf = p.ke_v_s_rad * self.w_rad_s;
+        let i0 = self.i_a;
+        // exact RL response over `d` seconds toward i_inf; returns (i_end, mean current)
+        let rl = |v: f64, d: f64| {
+            let i_inf = (v - emf) / p.r_ohm;
+            let decay = (-d / tau_e).exp();
+            (i_inf + (i0 - i_inf) * decay, i_inf + (i0 - i_inf) * tau_e / d * (1.0 - decay))
+        };
+        let (i1, i_mean) = match state {
+            BridgeState::Drive(dir) => rl(dir as f64 * supply_v, dt_s),
+            BridgeState::Brake => rl(0.0, dt_s),
+            BridgeState::Coast => {
+                if i0 == 0.0 {
+                    (0.0, 0.0)
+                } else {
+                    let v = -i0.signum() * (supply_v + 2.0 * p.diode_v);
+                    let i_inf = (v - emf) / p.r_ohm;
+                    if i_inf.signum() == i0.signum() || i_inf == 0.0 {
+                        rl(v, dt_s) // the motor generates above the supply: diodes keep conducting
+                    } else {
+                        let t0 = tau_e * ((i0 - i_inf) / -i_inf).ln();
+                        if t0 >= dt_s {
+                            rl(v, dt_s)
+                        } else {
+                            let (_, m) = rl(v, t0.max(1e-12));
+                            (0.0, m * t0 / dt_s)
+                        }
+                    }
+                }
+            }
+        };
+        self.i_a = if i1.is_finite() { i1 } else { 0.0 };
+        let drive_nm = p.ke_v_s_rad * if i_mean.is_finite() { i_mean } else { 0.0 };
+        let w0 = self.w_rad_s;
+        let w1 = if w0 == 0.0 && drive_nm.abs() <= p.coulomb_nm {
+            0.0 // stiction holds
+        } else {
+            let dir = if w0 != 0.0 { w0.signum() } else { drive_nm.signum() };
+            let acc = (drive_nm - p.b_nm_s_rad * w0 - p.coulomb_nm * dir) / p.j_kg_m2;
+            let w = w0 + acc * dt_s;
+            if w0 != 0.0 && w.signum() != w0.signum() {
+                0.0 // friction stops the wheel; it restarts next step if the drive beats Tc
+            } else {
+                w
+            }
+        };
+        self.w_rad_s = w1;
+        self.travel_mm += 0.5 * (w0 + w1) * dt_s / p.gear_ratio * p.wheel_radius_mm;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nominal_steady_speed_is_about_one_metre_per_second() {
+        // (0.0065*6/3 - 0.0008) / (0.0065^2/3 + 1.2e-6) = 0.0122 / 1.528333e-5 = 798.26 rad/s
+        // / 20 * 25 mm = 997.8 mm/s
+        let v = MotorParams::NOMINAL.steady_speed_mm_s(6.0);
+        assert!((v - 997.8).abs() < 0.1, "{v}");
+        // tau_m = 6.2e-7 / 1.528333e-5 = 40.57 ms
+        assert!((MotorParams::NOMINAL.tau_m_s() - 0.04057).abs() < 1e-4);
+    }
+
+    #[test]
+    fn stall_current_then_first_order_rise() {
+        // 10 us after 6 V is applied from rest: i = 6/3 * (1 - e^(-10us/200us)) = 2 * 0.04877 = 0.0975 A
+        let mut m = DcMotor::new(MotorParams::NOMINAL);
+        m.step(BridgeState::Drive(1), 6.0, 10e-6);
+        assert!((m.current_a() - 0.0975).abs() < 0.001, "{}", m.current_a());
+    }
+
+    #[test]
+    fn mismatch_is_seeded_and_small() {
+        let a = MotorParams::sample(1, 0);
+        let b = MotorParams::sample(1, 1);
+        assert_eq!(a, MotorParams::sample(1, 0));
+        assert_ne!(a, b);
+        for p in [a, b] {
+            assert!((p.r_ohm / 3.0 - 1.0).abs() <= 0.09);
+            assert!((p.steady_speed_mm_s(6.0) / 997.8 - 1.0).abs() < 0.25);
+        }
+    }
+}

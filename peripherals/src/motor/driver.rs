@@ -1,0 +1,131 @@
+//! The learning robot's two-channel motor driver port.
+//!
+//! One register per motor: MODE (coast, forward, reverse, brake) and a 4-bit SPEED level,
+//! duty = SPEED / 15 at 8.333 kHz ([`Pwm::LEARNER`]). The gate decoder (a 74HC139 and
+//! two 74HC08 gates per bridge, fed by the PWM comparator) only ever produces the four legal
+//! gate patterns, so no register value can turn on both switches of a leg; the FAULTS register
+//! still counts any shoot-through the bridge model sees.
+
+use crate::device::Device;
+use crate::error::PeripheralError;
+use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
+use crate::regs::{Access, Field, Register, RegisterBlock};
+
+const F_MODE: Field = Field::new("MODE", 6, 2, Access::RW, "0 coast, 1 forward, 2 reverse, 3 brake");
+const F_SPEED: Field = Field::new("SPEED", 0, 4, Access::RW, "PWM level 0..15, duty = SPEED/15 (forward/reverse only)");
+
+/// Register table.
+pub static REGISTERS: RegisterBlock = RegisterBlock {
+    device: "motor",
+    title: "Motor driver, two channels (left, right)",
+    registers: &[
+        Register { offset: 0, name: "LEFT", doc: "left motor mode and speed", fields: &[F_MODE, F_SPEED] },
+        Register { offset: 1, name: "RIGHT", doc: "right motor mode and speed", fields: &[F_MODE, F_SPEED] },
+        Register {
+            offset: 2,
+            name: "FAULTS",
+            doc: "shoot-through attempts seen by both bridges (saturates at 255)",
+            fields: &[Field::new("COUNT", 0, 8, Access::R, "always 0 by design")],
+        },
+    ],
+};
+
+/// Decode a register byte into mode and level.
+pub fn decode(value: u8) -> (DriveMode, u8) {
+    let mode = match F_MODE.get(value) {
+        0 => DriveMode::Coast,
+        1 => DriveMode::Forward,
+        2 => DriveMode::Reverse,
+        _ => DriveMode::Brake,
+    };
+    (mode, F_SPEED.get(value))
+}
+
+/// Left and right channels.
+#[derive(Clone, Debug)]
+pub struct MotorDriver {
+    regs: [u8; 2],
+    channels: [MotorChannel; 2],
+}
+
+impl MotorDriver {
+    pub const LEFT: u8 = 0;
+    pub const RIGHT: u8 = 1;
+    pub const FAULTS: u8 = 2;
+
+    /// Two motors with the given parameters on the 6 V motor supply.
+    pub fn new(left: MotorParams, right: MotorParams) -> Self {
+        MotorDriver {
+            regs: [0; 2],
+            channels: [MotorChannel::new(Pwm::LEARNER, left, 6000.0), MotorChannel::new(Pwm::LEARNER, right, 6000.0)],
+        }
+    }
+
+    /// Two motors sampled with mismatch from `seed` (streams MOTOR_MISMATCH + 0 and + 1).
+    pub fn seeded(seed: u64) -> Self {
+        Self::new(MotorParams::sample(seed, 0), MotorParams::sample(seed, 1))
+    }
+
+    /// Channel 0 (left) or 1 (right).
+    pub fn channel(&self, k: usize) -> Option<&MotorChannel> {
+        self.channels.get(k)
+    }
+
+    /// Physical input: motor supply for both channels.
+    pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: u64) -> Result<(), PeripheralError> {
+        for c in &mut self.channels {
+            c.set_supply_mv(supply_mv, now_t)?;
+        }
+        Ok(())
+    }
+
+    /// Physical output: wheel speeds (left, right), mm/s, as of the last advance.
+    pub fn wheel_speeds_mm_s(&self) -> (f64, f64) {
+        (self.channels[0].wheel_speed_mm_s(), self.channels[1].wheel_speed_mm_s())
+    }
+
+    /// Physical output: wheel travel (left, right), mm since power-on.
+    pub fn wheel_travel_mm(&self) -> (f64, f64) {
+        (self.channels[0].wheel_travel_mm(), self.channels[1].wheel_travel_mm())
+    }
+}
+
+impl Device for MotorDriver {
+    fn registers(&self) -> &'static RegisterBlock {
+        &REGISTERS
+    }
+
+    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+        self.advance_to(now_t);
+        match offset {
+            0 | 1 => self.regs[offset as usize],
+            2 => (self.channels[0].faults() + self.channels[1].faults()).min(255) as u8,
+            _ => 0xFF,
+        }
+    }
+
+    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+        if let (0 | 1, Some(r)) = (offset, REGISTERS.register(offset)) {
+            let k = offset as usize;
+            self.regs[k] = r.apply_write(self.regs[k], value);
+            let (mode, level) = decode(self.regs[k]);
+            self.channels[0].advance_to(now_t);
+            self.channels[1].advance_to(now_t);
+            self.channels[k].set(mode, level, now_t);
+        }
+    }
+
+    fn advance_to(&mut self, now_t: u64) {
+        for c in &mut self.channels {
+            c.advance_to(now_t);
+        }
+    }
+
+    fn next_event_t(&self) -> Option<u64> {
+        None // nothing the CPU can see changes by itself
+    }
+
+    fn irq(&self) -> bool {
+        false
+    }
+}

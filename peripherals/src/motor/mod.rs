@@ -1,0 +1,145 @@
+//! Motor drive: PWM generator -> H-bridge of four MOSFETs -> d.c. motor with in-line gearbox
+//! -> wheel speed. Shared by the learning robot's two-channel driver ([`driver`]) and the Seven
+//! Dwarf's 4-bit drivers ([`nibble`]).
+
+pub mod dc_motor;
+pub mod driver;
+pub mod hbridge;
+pub mod nibble;
+pub mod pwm;
+
+pub use dc_motor::{DcMotor, MotorParams};
+pub use driver::MotorDriver;
+pub use hbridge::{BridgeState, Gates, HBridge};
+pub use nibble::DwarfMotor;
+pub use pwm::Pwm;
+
+use crate::error::PeripheralError;
+
+/// What the driver logic asks of its bridge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveMode {
+    /// All four switches off.
+    Coast,
+    Forward,
+    Reverse,
+    /// Both low-side switches on.
+    Brake,
+}
+
+/// One motor channel: PWM, bridge, motor, advanced lazily in T-states.
+///
+/// Sign-magnitude PWM with slow decay: during the on-phase the bridge drives (Q1+Q4 forward,
+/// Q3+Q2 reverse); during the off-phase it brakes (Q2+Q4), so the current recirculates
+/// through the low side and speed is close to linear in duty. The PWM counter runs free from
+/// T = 0, so a period always starts at a multiple of the period.
+#[derive(Clone, Debug)]
+pub struct MotorChannel {
+    pwm: Pwm,
+    bridge: HBridge,
+    motor: DcMotor,
+    mode: DriveMode,
+    level: u8,
+    supply_v: f64,
+    now_t: u64,
+}
+
+impl MotorChannel {
+    /// A channel at rest, coasting, on a `supply_mv` supply.
+    pub fn new(pwm: Pwm, params: MotorParams, supply_mv: f64) -> Self {
+        MotorChannel {
+            pwm,
+            bridge: HBridge::default(),
+            motor: DcMotor::new(params),
+            mode: DriveMode::Coast,
+            level: 0,
+            supply_v: supply_mv / 1000.0,
+            now_t: 0,
+        }
+    }
+
+    /// Set mode and speed level at `now_t` (level clamped to the PWM's steps).
+    pub fn set(&mut self, mode: DriveMode, level: u8, now_t: u64) {
+        self.advance_to(now_t);
+        self.mode = mode;
+        self.level = level.min(self.pwm.steps);
+    }
+
+    /// Physical input: the motor supply (the 6 V step-up regulator).
+    pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: u64) -> Result<(), PeripheralError> {
+        if !(supply_mv.is_finite() && (0.0..=24_000.0).contains(&supply_mv)) {
+            return Err(PeripheralError::BadQuantity { what: "supply_mv", range: "[0, 24000]", value: supply_mv });
+        }
+        self.advance_to(now_t);
+        self.supply_v = supply_mv / 1000.0;
+        Ok(())
+    }
+
+    /// The gates the driver logic turns on for `mode` in the on- or off-phase of the PWM.
+    /// Only the four legal combinations can come out: shoot-through is impossible by design.
+    pub fn gates(mode: DriveMode, on_phase: bool) -> Gates {
+        match (mode, on_phase) {
+            (DriveMode::Forward, true) => Gates { q1: true, q4: true, ..Gates::OFF },
+            (DriveMode::Reverse, true) => Gates { q3: true, q2: true, ..Gates::OFF },
+            (DriveMode::Coast, _) => Gates::OFF,
+            _ => Gates { q2: true, q4: true, ..Gates::OFF },
+        }
+    }
+
+    /// Catch up to `now_t`, one PWM phase at a time.
+    pub fn advance_to(&mut self, now_t: u64) {
+        while self.now_t < now_t {
+            if self.motor.at_rest() && matches!(self.mode, DriveMode::Coast | DriveMode::Brake) {
+                self.now_t = now_t; // nothing moves
+                break;
+            }
+            let (on_phase, phase_end_t) = self.pwm.phase_at(self.now_t, self.level);
+            let end_t = phase_end_t.min(now_t);
+            let state = self.bridge.apply(Self::gates(self.mode, on_phase));
+            let dt_s = (end_t - self.now_t) as f64 / crate::time::CLOCK_HZ as f64;
+            self.motor.step(state, self.supply_v, dt_s);
+            self.now_t = end_t;
+        }
+    }
+
+    /// Wheel surface speed, mm/s (positive forward).
+    pub fn wheel_speed_mm_s(&self) -> f64 {
+        self.motor.wheel_speed_mm_s()
+    }
+
+    /// Wheel travel since power-on, mm (what the world integrates odometry from).
+    pub fn wheel_travel_mm(&self) -> f64 {
+        self.motor.wheel_travel_mm()
+    }
+
+    /// Motor current, A.
+    pub fn current_a(&self) -> f64 {
+        self.motor.current_a()
+    }
+
+    /// Duty cycle asked of the PWM, 0..=1.
+    pub fn duty(&self) -> f64 {
+        self.level as f64 / self.pwm.steps as f64
+    }
+
+    /// The mode and level last set.
+    pub fn mode(&self) -> (DriveMode, u8) {
+        (self.mode, self.level)
+    }
+
+    /// Bridge state at `now_t` (after `advance_to`).
+    pub fn bridge_state_at(&self, t: u64) -> BridgeState {
+        let (on, _) = self.pwm.phase_at(t, self.level);
+        HBridge::decode(Self::gates(self.mode, on)).unwrap_or(BridgeState::Coast)
+    }
+
+    /// Shoot-through attempts the bridge saw (always 0 through the driver logic).
+    pub fn faults(&self) -> u64 {
+        self.bridge.faults()
+    }
+
+    /// The PWM generator.
+    pub fn pwm(&self) -> &Pwm {
+        &self.pwm
+    }
+}

@@ -1,0 +1,62 @@
+//! The Seven Dwarf's 4-bit motor driver: 1 direction bit and 3 speed bits straight from the
+//! EEPROM's data outputs (paper: "Both motor drivers require four bits of information, one bit
+//! for direction and three for speed control").
+//!
+//! ```text
+//!   bit 3    DIR    1 = forward, 0 = reverse
+//!   bits 2-0 SPEED  0 = stop (brake), 1..7 = duty SPEED/7 at 8.929 kHz (Pwm::DWARF)
+//! ```
+
+use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
+
+/// One Dwarf motor channel.
+#[derive(Clone, Debug)]
+pub struct DwarfMotor {
+    channel: MotorChannel,
+    nibble: u8,
+}
+
+/// Mode and level for a 4-bit command.
+pub fn decode_nibble(nibble: u8) -> (DriveMode, u8) {
+    let speed = nibble & 0x07;
+    let mode = match (speed, nibble & 0x08 != 0) {
+        (0, _) => DriveMode::Brake,
+        (_, true) => DriveMode::Forward,
+        (_, false) => DriveMode::Reverse,
+    };
+    (mode, speed)
+}
+
+impl DwarfMotor {
+    /// A channel on the 6 V motor supply.
+    pub fn new(params: MotorParams) -> Self {
+        DwarfMotor { channel: MotorChannel::new(Pwm::DWARF, params, 6000.0), nibble: 0 }
+    }
+
+    /// The EEPROM output latch changed (only the low 4 bits are used).
+    pub fn set_nibble(&mut self, nibble: u8, now_t: u64) {
+        self.nibble = nibble & 0x0F;
+        let (mode, level) = decode_nibble(self.nibble);
+        self.channel.set(mode, level, now_t);
+    }
+
+    pub fn nibble(&self) -> u8 {
+        self.nibble
+    }
+
+    pub fn advance_to(&mut self, now_t: u64) {
+        self.channel.advance_to(now_t);
+    }
+
+    pub fn channel(&self) -> &MotorChannel {
+        &self.channel
+    }
+
+    pub fn channel_mut(&mut self) -> &mut MotorChannel {
+        &mut self.channel
+    }
+
+    pub fn wheel_speed_mm_s(&self) -> f64 {
+        self.channel.wheel_speed_mm_s()
+    }
+}

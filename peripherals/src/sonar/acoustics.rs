@@ -1,0 +1,212 @@
+//! The sonar's analog front end as a model: what the receiver envelope and the decaying
+//! threshold look like, and where the comparator first fires.
+//!
+//! Received envelope (after the fixed-gain amplifier and envelope detector), in mV:
+//!
+//! ```text
+//!   direct cross-talk  X(1 - e^(-t/tr))              0 <= t < Tb      (transmitter -> receiver)
+//!   transmit ringing   X(1 - e^(-Tb/tr)) e^(-(t-Tb)/tring)   t >= Tb
+//!   each echo (d, A)   A(1 - e^(-(t-te)/tr))         te <= t < te+Tb,  te = 2d/c
+//!                      A(1 - e^(-Tb/tr)) e^(-(t-te-Tb)/tr)   after
+//!   noise              Gaussian, sigma = noise_rms_mv, one sample per counter tick
+//! ```
+//!
+//! Envelopes add (phases ignored: a conservative model of overlapping echoes). The comparator
+//! threshold is `V(t) = Vmin + (V0 - Vmin) e^(-t/tau)` (GUIDE: tau about 0.2 ms) or `Vmin`
+//! when held. Both are evaluated at each counter tick (the comparator output is sampled by the
+//! counter clock), so a crossing is latched on the first tick where envelope > threshold.
+
+use crate::error::PeripheralError;
+use crate::rng;
+use rand_pcg::Pcg32;
+
+/// Speed of sound at 20 C, 343 m/s = 0.343 mm/us (GUIDE physical facts).
+pub const SPEED_OF_SOUND_MM_PER_US: f64 = 0.343;
+/// Air absorption at 40 kHz, dB per metre of path (GUIDE: about 1.3 dB/m).
+pub const ABSORPTION_DB_PER_M: f64 = 1.3;
+/// Proposed wall echo: 1000 mV at 100 mm before absorption, falling as 1/r (spherical spread of
+/// the image source at 2r, GUIDE "about as 1/(2r)").
+pub const WALL_REF_MV: f64 = 1000.0;
+/// Range at which a wall echo is [`WALL_REF_MV`].
+pub const WALL_REF_MM: f64 = 100.0;
+
+/// The envelope amplitude of a flat wall straight ahead at `range_mm`.
+///
+/// `A(r) = 1000 mV * (100 mm / r) * 10^(-1.3 dB/m * 2r / 20)`.
+pub fn wall_echo_mv(range_mm: f64) -> f64 {
+    let path_m = 2.0 * range_mm / 1000.0;
+    WALL_REF_MV * (WALL_REF_MM / range_mm) * 10f64.powf(-ABSORPTION_DB_PER_M * path_m / 20.0)
+}
+
+/// One echo the world computed for a sonar set: target range and envelope amplitude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Echo {
+    pub range_mm: f64,
+    pub amplitude_mv: f64,
+}
+
+/// Everything a set would hear from one ping: the world's echo list.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EchoProfile {
+    pub echoes: Vec<Echo>,
+}
+
+impl EchoProfile {
+    /// Nothing to echo.
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// A flat wall at `range_mm` with the proposed amplitude [`wall_echo_mv`].
+    pub fn wall(range_mm: f64) -> Self {
+        EchoProfile { echoes: vec![Echo { range_mm, amplitude_mv: wall_echo_mv(range_mm) }] }
+    }
+
+    /// Checks every echo is finite and non-negative.
+    pub fn validate(&self) -> Result<(), PeripheralError> {
+        for e in &self.echoes {
+            if !(e.range_mm.is_finite() && e.range_mm >= 0.0) {
+                return Err(PeripheralError::BadQuantity { what: "echo range_mm", range: "[0, inf)", value: e.range_mm });
+            }
+            if !(e.amplitude_mv.is_finite() && e.amplitude_mv >= 0.0) {
+                return Err(PeripheralError::BadQuantity { what: "echo amplitude_mv", range: "[0, inf)", value: e.amplitude_mv });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The front end's parameters (defaults: the learning robot's sonar, see docs/hardware.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontEnd {
+    /// Burst length in cycles of 40 kHz (one cycle = 25 us = 200 T).
+    pub burst_cycles: u32,
+    /// Range counter clock period, T-states (32 T = 4 us = 0.686 mm of range).
+    pub tick_t: u64,
+    /// Ticks after which the ping gives up (1575 x 4 us = 6.3 ms, 1080 mm).
+    pub timeout_ticks: u32,
+    /// Threshold at t = 0.
+    pub v0_mv: f64,
+    /// Threshold floor.
+    pub vmin_mv: f64,
+    /// Threshold decay time constant.
+    pub tau_us: f64,
+    /// Direct transmitter-to-receiver cross-talk during the burst.
+    pub crosstalk_mv: f64,
+    /// Decay of the transmitter's ringing after the burst.
+    pub ring_tau_us: f64,
+    /// Envelope rise/fall time constant of the receiving transducer and filter.
+    pub rise_us: f64,
+    /// RMS noise at the comparator input.
+    pub noise_rms_mv: f64,
+}
+
+impl Default for FrontEnd {
+    fn default() -> Self {
+        FrontEnd {
+            burst_cycles: 8,
+            tick_t: 32,
+            timeout_ticks: 1575,
+            v0_mv: 2000.0,
+            vmin_mv: 20.0,
+            tau_us: 200.0,
+            crosstalk_mv: 400.0,
+            ring_tau_us: 50.0,
+            rise_us: 20.0,
+            noise_rms_mv: 2.0,
+        }
+    }
+}
+
+/// T-states of one 40 kHz cycle: 8 MHz / 40 kHz = 200.
+pub const CYCLE_40KHZ_T: u64 = 200;
+
+impl FrontEnd {
+    /// Burst length in microseconds (8 cycles = 200 us).
+    pub fn burst_us(&self) -> f64 {
+        self.burst_cycles as f64 * 25.0
+    }
+
+    /// Burst length in T-states (8 cycles = 1,600 T).
+    pub fn burst_t(&self) -> u64 {
+        self.burst_cycles as u64 * CYCLE_40KHZ_T
+    }
+
+    /// The threshold `t_us` after the start of the burst.
+    pub fn threshold_mv(&self, t_us: f64, hold_min: bool) -> f64 {
+        if hold_min {
+            self.vmin_mv
+        } else {
+            self.vmin_mv + (self.v0_mv - self.vmin_mv) * (-t_us / self.tau_us).exp()
+        }
+    }
+
+    fn pulse(&self, amp: f64, t_us: f64, decay_us: f64) -> f64 {
+        let tb = self.burst_us();
+        if t_us < 0.0 {
+            0.0
+        } else if t_us < tb {
+            amp * (1.0 - (-t_us / self.rise_us).exp())
+        } else {
+            amp * (1.0 - (-tb / self.rise_us).exp()) * (-(t_us - tb) / decay_us).exp()
+        }
+    }
+
+    /// Noise-free received envelope `t_us` after the start of the burst.
+    pub fn envelope_mv(&self, profile: &EchoProfile, t_us: f64) -> f64 {
+        let mut e = self.pulse(self.crosstalk_mv, t_us, self.ring_tau_us);
+        for echo in &profile.echoes {
+            let te = 2.0 * echo.range_mm / SPEED_OF_SOUND_MM_PER_US;
+            e += self.pulse(echo.amplitude_mv, t_us - te, self.rise_us);
+        }
+        e
+    }
+
+    /// Runs the comparator over one ping: the first tick (1-based) where the noisy envelope
+    /// exceeds the threshold, or `None` for a time-out.
+    pub fn first_crossing(&self, profile: &EchoProfile, hold_min: bool, noise: &mut Pcg32) -> Option<u32> {
+        (1..=self.timeout_ticks).find(|&k| {
+            let t_us = (k as u64 * self.tick_t) as f64 / crate::time::T_PER_US as f64;
+            let n = if self.noise_rms_mv > 0.0 { self.noise_rms_mv * rng::gaussian(noise) } else { 0.0 };
+            self.envelope_mv(profile, t_us) + n > self.threshold_mv(t_us, hold_min)
+        })
+    }
+
+    /// Range in mm that `ticks` counter ticks stand for: ticks x tick x c / 2.
+    pub fn ticks_to_mm(&self, ticks: u32) -> f64 {
+        ticks as f64 * (self.tick_t as f64 / crate::time::T_PER_US as f64) * SPEED_OF_SOUND_MM_PER_US / 2.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_echo_amplitudes_by_hand() {
+        // 1 m: 1000 * 0.1 * 10^(-2.6/20) = 100 * 0.74131 = 74.13 mV
+        assert!((wall_echo_mv(1000.0) - 74.13).abs() < 0.01);
+        // 500 mm: 1000 * 0.2 * 10^(-1.3/20) = 200 * 0.86099 = 172.20 mV
+        assert!((wall_echo_mv(500.0) - 172.20).abs() < 0.01);
+    }
+
+    #[test]
+    fn threshold_by_hand() {
+        let fe = FrontEnd::default();
+        assert_eq!(fe.threshold_mv(0.0, false), 2000.0);
+        // t = tau: 20 + 1980 e^-1 = 20 + 728.40 = 748.40
+        assert!((fe.threshold_mv(200.0, false) - 748.40).abs() < 0.01);
+        // 3 ms = 15 tau: 20 + 1980 * 3.06e-7 = 20.0006
+        assert!((fe.threshold_mv(3000.0, false) - 20.0).abs() < 0.001);
+        assert_eq!(fe.threshold_mv(0.0, true), 20.0);
+    }
+
+    #[test]
+    fn cross_talk_and_ringing_stay_below_the_decaying_threshold() {
+        // The design condition for V0: without echoes, nothing may cross. X = 400 mV < V(200 us)
+        // = 748 mV at the end of the burst, and the ringing (tau 50 us) falls faster than V.
+        let fe = FrontEnd { noise_rms_mv: 0.0, ..FrontEnd::default() };
+        let mut r = rng::stream(0, 0);
+        assert_eq!(fe.first_crossing(&EchoProfile::none(), false, &mut r), None);
+    }
+}

@@ -1,0 +1,236 @@
+//! Sonar controller: three ultrasonic sets (forward, front-left, front-right), one ping at a
+//! time, with a range counter, a decaying detection threshold and a time-out.
+//!
+//! Paper: "three sets of ultrasonic sonar transducers ... range of 30mm to 1m with a resolution
+//! of better than 5mm ... a varying threshold system ... initially large, but decreases with
+//! time to a pre-set minimum. A time-out system is used to determine if there are no objects".
+//!
+//! Timing of one ping (8 MHz, default [`FrontEnd`]):
+//!
+//! | what | T-states | time | range |
+//! |---|---|---|---|
+//! | 40 kHz cycle (8 MHz / 200) | 200 | 25 us | |
+//! | burst, 8 cycles | 1,600 | 200 us | (34.3 mm) |
+//! | range counter tick (8 MHz / 32) | 32 | 4 us | 0.686 mm |
+//! | 1 mm of range (2 mm of path at 343 m/s) | 46.65 | 5.831 us | 1 mm |
+//! | 1 m of range | 46,647 | 5.831 ms | 1000 mm |
+//! | time-out, 1575 ticks | 50,400 | 6.3 ms | 1080 mm |
+//!
+//! A ping starts at the T-state of the `OUT` that sets START; the device computes its outcome
+//! at once from the echo profile of that set (so the world should refresh profiles every
+//! step) and shows it at the latch T-state: `start + ticks * 32`.
+
+pub mod acoustics;
+
+pub use acoustics::{wall_echo_mv, Echo, EchoProfile, FrontEnd};
+
+use crate::device::Device;
+use crate::error::PeripheralError;
+use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::rng;
+use rand_pcg::Pcg32;
+
+/// The three sets, numbered as in CTRL.SET.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum SonarSet {
+    Forward = 0,
+    FrontLeft = 1,
+    FrontRight = 2,
+}
+
+impl SonarSet {
+    pub const ALL: [SonarSet; 3] = [SonarSet::Forward, SonarSet::FrontLeft, SonarSet::FrontRight];
+
+    /// The set with number `n` (0..=2).
+    pub fn from_index(n: u8) -> Option<SonarSet> {
+        Self::ALL.get(n as usize).copied()
+    }
+}
+
+/// Range in mm per counter count with the default 4 us tick: 4 us * 0.343 mm/us / 2.
+pub const MM_PER_COUNT: f64 = 0.686;
+
+/// Range in mm for a RANGE register value (default front end).
+pub fn count_to_mm(count: u16) -> f64 {
+    count as f64 * MM_PER_COUNT
+}
+
+const F_IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt when DONE");
+const F_HOLD: Field = Field::new("HOLD_MIN", 3, 1, Access::RW, "1 = hold the threshold at Vmin (test mode)");
+const F_START: Field = Field::new("START", 2, 1, Access::W, "1 = start a ping on SET (ignored while BUSY or SET = 3)");
+const F_SET: Field = Field::new("SET", 0, 2, Access::RW, "0 forward, 1 front-left, 2 front-right, 3 none");
+const F_BUSY: Field = Field::new("BUSY", 7, 1, Access::R, "ping in progress");
+const F_DONE: Field = Field::new("DONE", 6, 1, Access::W1C, "a ping ended (echo latched or time-out)");
+const F_TIMEOUT: Field = Field::new("TIMEOUT", 5, 1, Access::R, "last ping found nothing within 6.3 ms");
+const F_LAST: Field = Field::new("LAST_SET", 0, 2, Access::R, "set of the last ping");
+
+/// Register table.
+pub static REGISTERS: RegisterBlock = RegisterBlock {
+    device: "sonar",
+    title: "Sonar controller, three sets",
+    registers: &[
+        Register { offset: 0, name: "CTRL", doc: "set select, start, threshold mode, interrupt enable", fields: &[F_IE, F_HOLD, F_START, F_SET] },
+        Register { offset: 1, name: "STATUS", doc: "ping state", fields: &[F_BUSY, F_DONE, F_TIMEOUT, F_LAST] },
+        Register {
+            offset: 2,
+            name: "RANGE_LO",
+            doc: "latched range count, low byte (1 count = 4 us = 0.686 mm)",
+            fields: &[Field::new("RANGE", 0, 8, Access::R, "count bits 7..0")],
+        },
+        Register {
+            offset: 3,
+            name: "RANGE_HI",
+            doc: "latched range count, high byte (time-out latches 1575)",
+            fields: &[Field::new("RANGE", 0, 8, Access::R, "count bits 15..8")],
+        },
+    ],
+};
+
+/// What one ping did, for traces and snapshots.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PingRecord {
+    pub set: SonarSet,
+    pub start_t: u64,
+    pub burst_end_t: u64,
+    pub hold_min: bool,
+    /// Latched counter value (the time-out count on a time-out).
+    pub count: u16,
+    pub timed_out: bool,
+    /// T-state at which DONE rises.
+    pub done_t: u64,
+}
+
+/// The controller.
+#[derive(Clone, Debug)]
+pub struct Sonar {
+    fe: FrontEnd,
+    ctrl: u8,
+    status: u8,
+    range: u16,
+    now_t: u64,
+    active: Option<PingRecord>,
+    last: Option<PingRecord>,
+    profiles: [EchoProfile; 3],
+    noise: [Pcg32; 3],
+}
+
+impl Sonar {
+    pub const CTRL: u8 = 0;
+    pub const STATUS: u8 = 1;
+    pub const RANGE_LO: u8 = 2;
+    pub const RANGE_HI: u8 = 3;
+
+    /// A controller with front end `fe`; noise of set k from stream `SONAR_NOISE + k` of `seed`.
+    pub fn new(fe: FrontEnd, seed: u64) -> Self {
+        Sonar {
+            fe,
+            ctrl: 0,
+            status: 0,
+            range: 0,
+            now_t: 0,
+            active: None,
+            last: None,
+            profiles: Default::default(),
+            noise: [0, 1, 2].map(|k| rng::stream(seed, rng::SONAR_NOISE + k)),
+        }
+    }
+
+    /// The front end in use.
+    pub fn front_end(&self) -> &FrontEnd {
+        &self.fe
+    }
+
+    /// Physical input: what `set` would hear if it pinged now.
+    pub fn set_echo_profile(&mut self, set: SonarSet, profile: EchoProfile) -> Result<(), PeripheralError> {
+        profile.validate()?;
+        self.profiles[set as usize] = profile;
+        Ok(())
+    }
+
+    /// Physical output: the set whose transmitter is bursting at `now_t`, if any.
+    pub fn transmitting(&self, now_t: u64) -> Option<SonarSet> {
+        let p = self.active.as_ref()?;
+        (p.start_t..p.burst_end_t).contains(&now_t).then_some(p.set)
+    }
+
+    /// The ping in progress, if any.
+    pub fn active_ping(&self) -> Option<&PingRecord> {
+        self.active.as_ref()
+    }
+
+    /// The last completed ping, if any.
+    pub fn last_ping(&self) -> Option<&PingRecord> {
+        self.last.as_ref()
+    }
+
+    fn start(&mut self, set: SonarSet, now_t: u64) {
+        let hold_min = F_HOLD.get(self.ctrl) == 1;
+        let k = set as usize;
+        let crossing = self.fe.first_crossing(&self.profiles[k], hold_min, &mut self.noise[k]);
+        let ticks = crossing.unwrap_or(self.fe.timeout_ticks);
+        self.active = Some(PingRecord {
+            set,
+            start_t: now_t,
+            burst_end_t: now_t + self.fe.burst_t(),
+            hold_min,
+            count: ticks.min(u16::MAX as u32) as u16,
+            timed_out: crossing.is_none(),
+            done_t: now_t + ticks as u64 * self.fe.tick_t,
+        });
+        self.status = F_BUSY.put(self.status, 1);
+        self.status = F_LAST.put(self.status, set as u8);
+    }
+}
+
+impl Device for Sonar {
+    fn registers(&self) -> &'static RegisterBlock {
+        &REGISTERS
+    }
+
+    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+        self.advance_to(now_t);
+        match offset {
+            Self::CTRL => self.ctrl,
+            Self::STATUS => self.status,
+            Self::RANGE_LO => self.range as u8,
+            Self::RANGE_HI => (self.range >> 8) as u8,
+            _ => 0xFF,
+        }
+    }
+
+    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+        self.advance_to(now_t);
+        let now_t = self.now_t;
+        match offset {
+            Self::CTRL => {
+                self.ctrl = REGISTERS.registers[0].apply_write(self.ctrl, value);
+                if F_START.get(value) == 1 && self.active.is_none() {
+                    if let Some(set) = SonarSet::from_index(F_SET.get(value)) {
+                        self.start(set, now_t);
+                    }
+                }
+            }
+            Self::STATUS => self.status = REGISTERS.registers[1].apply_write(self.status, value),
+            _ => {}
+        }
+    }
+
+    fn advance_to(&mut self, now_t: u64) {
+        self.now_t = self.now_t.max(now_t);
+        if let Some(p) = self.active.take_if(|p| p.done_t <= self.now_t) {
+            self.range = p.count;
+            self.status = F_BUSY.put(self.status, 0);
+            self.status = F_DONE.put(self.status, 1);
+            self.status = F_TIMEOUT.put(self.status, p.timed_out as u8);
+            self.last = Some(p);
+        }
+    }
+
+    fn next_event_t(&self) -> Option<u64> {
+        self.active.as_ref().map(|p| p.done_t)
+    }
+
+    fn irq(&self) -> bool {
+        F_IE.get(self.ctrl) == 1 && F_DONE.get(self.status) == 1
+    }
+}
