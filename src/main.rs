@@ -1,4 +1,32 @@
 //! robo80: the command line.
-fn main() {
-    println!("robo80: skeleton");
+//!
+//! `robo80` with no subcommand is `robo80 run`: the main job on the embedded default scenario.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "robo80", version, about = "Cycle-exact emulator of the Kelly & Keating (1998) learning robots")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (the default: the paper's two learning robots in their arenas).
+    Run(cli::run::RunArgs),
+    /// Run a CP/M program (.COM) on the Z80 core, e.g. ZEXDOC or ZEXALL.
+    Cpm(cli::cpm::CpmArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        None => cli::run::run(cli::run::RunArgs::default()),
+        Some(Command::Run(args)) => cli::run::run(args),
+        Some(Command::Cpm(args)) => cli::cpm::run(args),
+    }
 }
