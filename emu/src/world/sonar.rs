@@ -11,9 +11,9 @@
 //! - Spreading: the echo of a mirror comes from the image source 2r away: `1 / (2 r)`, with
 //!   r in metres, so amplitude 1.0 is a perfect mirror 0.5 m away on the axis.
 //! - Air absorption: `alpha` dB/m (1.3) over the 2r round trip.
-//! - Grouping: neighbouring rays that hit the same target at ranges within `join_mm` form one
-//!   echo; its range and amplitude are those of its strongest ray (the specular point, which is
-//!   what the threshold detector meets first), so results do not depend on the ray count.
+//! - Grouping: within a run of neighbouring rays on one target, each local maximum of the
+//!   amplitude is one echo with that ray's range and amplitude (the specular point, which is
+//!   what the threshold detector meets first), so the result hardly depends on the ray count.
 //!
 //! Echo ranges are one-way distances from the transducer (mm); the round-trip time is
 //! `2 range / c`. The board's sonar device turns the profile into a received envelope.
@@ -77,8 +77,6 @@ pub struct SonarParams {
     pub specular_lobe_deg: f64,
     /// Diffuse return relative to a mirror at normal incidence.
     pub diffuse: f64,
-    /// Neighbouring rays closer than this in range belong to one echo (mm).
-    pub join_mm: f64,
     /// Echoes weaker than this are dropped.
     pub min_amplitude: f64,
     /// Echoes farther than this are dropped (mm); the device times out before anyway.
@@ -92,7 +90,6 @@ impl Default for SonarParams {
             absorption_db_per_m: 1.3,
             specular_lobe_deg: 8.0,
             diffuse: 0.02,
-            join_mm: 30.0,
             min_amplitude: 1e-4,
             max_range_mm: 3000.0,
         }
@@ -144,43 +141,34 @@ pub fn echo_profile(
     out.clear();
     let width = transducer.beam_width_deg.to_radians();
     let n = p.rays.max(1);
-    // One group at a time: (target, last range, best echo).
-    let mut group: Option<(Target, f64, Echo)> = None;
-    let flush = |g: &mut Option<(Target, f64, Echo)>, out: &mut Vec<Echo>| {
-        if let Some((_, _, e)) = g.take() {
-            if e.amplitude >= p.min_amplitude && e.range_mm <= p.max_range_mm {
-                out.push(e);
-            }
-        }
-    };
+    // Per ray: what it hit, and the echo it would give.
+    let rays: Vec<Option<(Target, Echo)>> = (0..n)
+        .map(|k| {
+            let phi = if n == 1 { 0.0 } else { -width + 2.0 * width * k as f64 / (n - 1) as f64 };
+            let dir = DVec2::from_angle(axis_rad + phi);
+            cast(origin, dir).map(|(hit, target)| {
+                let amplitude = ray_amplitude(
+                    hit.t_mm,
+                    beam_gain(phi, transducer.beam_width_deg),
+                    -dir.dot(hit.normal),
+                    reflectivity(target),
+                    p,
+                );
+                (target, Echo { range_mm: hit.t_mm, amplitude })
+            })
+        })
+        .collect();
+    // An echo at each local maximum of amplitude within a run of rays on one target
+    // (strictly above the left neighbour, at least the right one: plateaus count once).
+    let same = |k: usize, t: Target| matches!(rays.get(k), Some(Some((u, _))) if *u == t);
     for k in 0..n {
-        let phi = if n == 1 { 0.0 } else { -width + 2.0 * width * k as f64 / (n - 1) as f64 };
-        let dir = DVec2::from_angle(axis_rad + phi);
-        let Some((hit, target)) = cast(origin, dir) else {
-            flush(&mut group, out);
-            continue;
-        };
-        let amp = ray_amplitude(
-            hit.t_mm,
-            beam_gain(phi, transducer.beam_width_deg),
-            -dir.dot(hit.normal),
-            reflectivity(target),
-            p,
-        );
-        let echo = Echo { range_mm: hit.t_mm, amplitude: amp };
-        match &mut group {
-            Some((gt, last, best)) if *gt == target && (hit.t_mm - *last).abs() <= p.join_mm => {
-                *last = hit.t_mm;
-                if amp > best.amplitude {
-                    *best = echo;
-                }
-            }
-            _ => {
-                flush(&mut group, out);
-                group = Some((target, hit.t_mm, echo));
-            }
+        let Some((target, e)) = rays[k] else { continue };
+        let amp_at = |j: usize| rays[j].map_or(0.0, |(_, x)| x.amplitude);
+        let left_ok = k == 0 || !same(k - 1, target) || e.amplitude > amp_at(k - 1);
+        let right_ok = !same(k + 1, target) || e.amplitude >= amp_at(k + 1);
+        if left_ok && right_ok && e.amplitude >= p.min_amplitude && e.range_mm <= p.max_range_mm {
+            out.push(e);
         }
     }
-    flush(&mut group, out);
     out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm).then(b.amplitude.total_cmp(&a.amplitude)));
 }
