@@ -65,7 +65,7 @@ impl Loader for MemLoader {
 }
 
 const DIRECTIVES: &[&str] = &[
-    "ALIGN", "ASSERT", "BLOCK", "BYTE", "DB", "DEFB", "DEFL", "DEFM", "DEFS", "DEFW", "DS", "DW", "ELSE",
+    "=", "ALIGN", "ASSERT", "BLOCK", "BYTE", "DB", "DEFB", "DEFL", "DEFM", "DEFS", "DEFW", "DS", "DW", "ELSE",
     "END", "ENDIF", "ENDM", "ENDMACRO", "EQU", "IF", "IFDEF", "IFNDEF", "INCBIN", "INCLUDE", "MACRO",
     "ORG", "WORD",
 ];
