@@ -189,3 +189,20 @@ pub fn parse_symbols(text: &str) -> Result<Vec<(String, i64)>, String> {
     }
     Ok(out)
 }
+
+/// Parse a number as the assembler writes it (`4096`, `1000h`, `0x1000`, `$1000`, `%101`);
+/// for command-line options.
+pub fn parse_number(text: &str) -> Option<i64> {
+    let t = text.trim();
+    let e = expr::parse_full_expr(t, t).ok()?;
+    struct NoSyms;
+    impl expr::Scope for NoSyms {
+        fn lookup(&self, _: &str) -> Option<i64> {
+            None
+        }
+        fn here(&self) -> i64 {
+            0
+        }
+    }
+    expr::eval(&e, &NoSyms).ok()
+}
