@@ -1,1 +1,615 @@
-//! Scenario files (being written).
+//! Scenario files: the arenas, obstacles and robots of a run, its seed and its length, in
+//! TOML. The paper's set-up is embedded as the default ([`Scenario::paper`], from
+//! `emu/scenarios/paper.toml`).
+//!
+//! ```toml
+//! seed = 1998            # the run is a pure function of the scenario and this seed
+//! duration_s = 300.0
+//!
+//! [[arena]]              # index 0; shape = "ellipse" | "rect" | "polygon"
+//! shape = "ellipse"
+//! x_mm = -1000.0         # centre (polygon: offset added to every vertex)
+//! y_mm = 0.0
+//! semi_x_mm = 900.0      # ellipse: semi-axes along x and y
+//! semi_y_mm = 650.0
+//! wall_height_mm = 120.0 # optional, 120 by default
+//! # rect:    size_x_mm, size_y_mm
+//! # polygon: vertices_mm = [[x, y], [x, y], [x, y], ...]
+//!
+//! [[obstacle]]           # optional; shape = "box" | "cylinder", world coordinates
+//! shape = "cylinder"
+//! x_mm = -900.0
+//! y_mm = 200.0
+//! radius_mm = 40.0       # box: size_x_mm, size_y_mm, angle_deg (optional)
+//! height_mm = 120.0      # optional, 120 by default
+//!
+//! [[robot]]
+//! kind = "learning"      # "learning" | "dwarf"
+//! rom = "builtin:learner" # "builtin:<name>" or a file path (relative to this file)
+//! mode = 0               # mode switches, 0 to 15 (optional, 0)
+//! x_mm = -1000.0         # rear-axle centre, world coordinates
+//! y_mm = 0.0
+//! heading_deg = 0.0      # counter-clockwise from +x
+//! ir_channel = 0         # learning robots: 0 to 4 (220, 265, 310, 355, 400 kHz), unique
+//! arena = 0              # the arena it lives in
+//! ```
+//!
+//! Errors name the file, line and column, show the line and say what was expected, both for
+//! TOML syntax and types and for the checks made here (shapes, ranges, robots that do not
+//! fit their arena or overlap, duplicate channels).
+
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use glam::DVec2;
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::world::geometry::polygon_self_intersects;
+use crate::world::{Arena, ArenaShape, Chassis, Obstacle, Pose, World};
+
+/// The paper's set-up, as shipped.
+pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+/// The name errors in the embedded file would carry.
+pub const PAPER_NAME: &str = "builtin:paper.toml";
+
+/// Infrared channels: 0 to 4 (220 to 400 kHz in 45 kHz steps).
+pub const IR_CHANNELS: u8 = 5;
+/// Default wall and obstacle height (mm): the paper's wall.
+pub const DEFAULT_HEIGHT_MM: f64 = 120.0;
+
+/// A loaded, checked scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Where it came from (a path, or [`PAPER_NAME`]).
+    pub name: String,
+    pub seed: u64,
+    pub duration_s: f64,
+    pub arenas: Vec<Arena>,
+    pub obstacles: Vec<Obstacle>,
+    pub robots: Vec<RobotSpec>,
+}
+
+/// Which machine a robot is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RobotKind {
+    /// The learning robot: Z80, three sonar sets, infrared modem.
+    Learning,
+    /// A Seven Dwarf: EEPROM look-up table, two sonar pairs, no CPU, no infrared.
+    Dwarf,
+}
+
+impl RobotKind {
+    pub fn chassis(self) -> Chassis {
+        match self {
+            RobotKind::Learning => Chassis::LEARNING,
+            RobotKind::Dwarf => Chassis::DWARF,
+        }
+    }
+}
+
+/// Where a robot's program comes from.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub enum RomSource {
+    /// `builtin:<name>`: shipped with robo80 (names are resolved by the simulation).
+    Builtin(String),
+    /// A file; relative paths are resolved against the scenario file's folder on load.
+    File(PathBuf),
+}
+
+/// One robot of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotSpec {
+    pub kind: RobotKind,
+    pub rom: RomSource,
+    /// Mode switches, 0 to 15.
+    pub mode: u8,
+    pub pose: Pose,
+    /// Learning robots: 0 to 4. Dwarfs: none.
+    pub ir_channel: Option<u8>,
+    pub arena: usize,
+    /// Line of its `[[robot]]` header in the file (for messages).
+    pub line: usize,
+}
+
+/// A scenario that could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{file}: cannot read the scenario: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Invalid(Box<Located>),
+}
+
+impl ScenarioError {
+    /// The location of a content error (None for I/O errors).
+    pub fn located(&self) -> Option<&Located> {
+        match self {
+            ScenarioError::Invalid(l) => Some(l),
+            ScenarioError::Io { .. } => None,
+        }
+    }
+}
+
+/// An error at a place in a file: 1-based line and column (in characters).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Located {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    /// The offending line, without its line break.
+    pub source_line: String,
+    /// Characters to underline from `column` (at least 1).
+    pub width: usize,
+    pub message: String,
+}
+
+impl fmt::Display for Located {
+    /// ```text
+    /// paper.toml:12:8: mode 16 is out of range: expected 0 to 15
+    ///    |
+    /// 12 | mode = 16
+    ///    |        ^^
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let num = self.line.to_string();
+        let pad = " ".repeat(num.len());
+        writeln!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.message)?;
+        writeln!(f, "{pad} |")?;
+        writeln!(f, "{num} | {}", self.source_line)?;
+        write!(f, "{pad} | {}{}", " ".repeat(self.column - 1), "^".repeat(self.width.max(1)))
+    }
+}
+
+/// Turns byte spans of one text into located errors.
+struct Locator<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Locator<'_> {
+    fn at(&self, span: Range<usize>, message: impl Into<String>) -> ScenarioError {
+        let start = span.start.min(self.text.len());
+        let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = self.text[start..].find('\n').map_or(self.text.len(), |i| start + i);
+        let source_line = self.text[line_start..line_end].trim_end_matches('\r').to_string();
+        let column = self.text[line_start..start].chars().count() + 1;
+        let end = span.end.clamp(start, line_end);
+        let width = self.text[start..end].chars().count().max(1);
+        ScenarioError::Invalid(Box::new(Located {
+            file: self.file.to_string(),
+            line: self.text[..start].matches('\n').count() + 1,
+            column,
+            source_line,
+            width,
+            message: message.into(),
+        }))
+    }
+
+    fn line_of(&self, span: &Range<usize>) -> usize {
+        self.text[..span.start.min(self.text.len())].matches('\n').count() + 1
+    }
+}
+
+// ---- the file as written ------------------------------------------------------------------
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    seed: Spanned<u64>,
+    duration_s: Spanned<f64>,
+    #[serde(default)]
+    arena: Vec<Spanned<RawArena>>,
+    #[serde(default)]
+    obstacle: Vec<Spanned<RawObstacle>>,
+    #[serde(default)]
+    robot: Vec<Spanned<RawRobot>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawArena {
+    shape: Spanned<String>,
+    #[serde(default)]
+    x_mm: f64,
+    #[serde(default)]
+    y_mm: f64,
+    semi_x_mm: Option<Spanned<f64>>,
+    semi_y_mm: Option<Spanned<f64>>,
+    size_x_mm: Option<Spanned<f64>>,
+    size_y_mm: Option<Spanned<f64>>,
+    vertices_mm: Option<Spanned<Vec<[f64; 2]>>>,
+    wall_height_mm: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    shape: Spanned<String>,
+    x_mm: f64,
+    y_mm: f64,
+    size_x_mm: Option<Spanned<f64>>,
+    size_y_mm: Option<Spanned<f64>>,
+    angle_deg: Option<Spanned<f64>>,
+    radius_mm: Option<Spanned<f64>>,
+    height_mm: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    kind: Spanned<RobotKind>,
+    rom: Option<Spanned<String>>,
+    mode: Option<Spanned<i64>>,
+    x_mm: Spanned<f64>,
+    y_mm: f64,
+    heading_deg: f64,
+    ir_channel: Option<Spanned<i64>>,
+    arena: Spanned<i64>,
+}
+
+// ---- checks -------------------------------------------------------------------------------
+
+impl Locator<'_> {
+    /// A required, positive, finite length.
+    fn positive(
+        &self,
+        v: &Option<Spanned<f64>>,
+        name: &str,
+        what: &str,
+        at: &Range<usize>,
+    ) -> Result<f64, ScenarioError> {
+        match v {
+            None => Err(self.at(at.clone(), format!("{what} needs `{name}`"))),
+            Some(s) if !(s.get_ref().is_finite() && *s.get_ref() > 0.0) => Err(self.at(
+                s.span(),
+                format!("`{name}` must be a positive length in mm, found {}", s.get_ref()),
+            )),
+            Some(s) => Ok(*s.get_ref()),
+        }
+    }
+
+    fn optional_positive(
+        &self,
+        v: &Option<Spanned<f64>>,
+        name: &str,
+        default: f64,
+    ) -> Result<f64, ScenarioError> {
+        match v {
+            None => Ok(default),
+            some => self.positive(some, name, "", &(0..0)),
+        }
+    }
+
+    /// Fields that make no sense for the chosen shape.
+    fn reject(
+        &self,
+        fields: &[(&str, Option<Range<usize>>)],
+        shape: &str,
+    ) -> Result<(), ScenarioError> {
+        match fields.iter().find(|(_, s)| s.is_some()) {
+            Some((name, Some(span))) => {
+                Err(self.at(span.clone(), format!("`{name}` does not apply to shape \"{shape}\"")))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn arena(&self, raw: &Spanned<RawArena>) -> Result<Arena, ScenarioError> {
+        let a = raw.get_ref();
+        let at = raw.span();
+        let centre = DVec2::new(a.x_mm, a.y_mm);
+        let span = |v: &Option<Spanned<f64>>| v.as_ref().map(|s| s.span());
+        let wall_height_mm =
+            self.optional_positive(&a.wall_height_mm, "wall_height_mm", DEFAULT_HEIGHT_MM)?;
+        let shape = match a.shape.get_ref().as_str() {
+            "ellipse" => {
+                self.reject(
+                    &[
+                        ("size_x_mm", span(&a.size_x_mm)),
+                        ("size_y_mm", span(&a.size_y_mm)),
+                        ("vertices_mm", a.vertices_mm.as_ref().map(|s| s.span())),
+                    ],
+                    "ellipse",
+                )?;
+                ArenaShape::Ellipse {
+                    centre,
+                    semi_x_mm: self.positive(&a.semi_x_mm, "semi_x_mm", "an ellipse arena", &at)?,
+                    semi_y_mm: self.positive(&a.semi_y_mm, "semi_y_mm", "an ellipse arena", &at)?,
+                }
+            }
+            "rect" => {
+                self.reject(
+                    &[
+                        ("semi_x_mm", span(&a.semi_x_mm)),
+                        ("semi_y_mm", span(&a.semi_y_mm)),
+                        ("vertices_mm", a.vertices_mm.as_ref().map(|s| s.span())),
+                    ],
+                    "rect",
+                )?;
+                ArenaShape::Rect {
+                    centre,
+                    size_mm: DVec2::new(
+                        self.positive(&a.size_x_mm, "size_x_mm", "a rect arena", &at)?,
+                        self.positive(&a.size_y_mm, "size_y_mm", "a rect arena", &at)?,
+                    ),
+                }
+            }
+            "polygon" => {
+                self.reject(
+                    &[
+                        ("semi_x_mm", span(&a.semi_x_mm)),
+                        ("semi_y_mm", span(&a.semi_y_mm)),
+                        ("size_x_mm", span(&a.size_x_mm)),
+                        ("size_y_mm", span(&a.size_y_mm)),
+                    ],
+                    "polygon",
+                )?;
+                let Some(v) = &a.vertices_mm else {
+                    return Err(self.at(at, "a polygon arena needs `vertices_mm = [[x, y], ...]`"));
+                };
+                let vertices: Vec<DVec2> =
+                    v.get_ref().iter().map(|[x, y]| centre + DVec2::new(*x, *y)).collect();
+                if vertices.len() < 3 {
+                    return Err(self.at(
+                        v.span(),
+                        format!("a polygon needs at least 3 vertices, found {}", vertices.len()),
+                    ));
+                }
+                if vertices.iter().any(|p| !p.is_finite()) || polygon_self_intersects(&vertices) {
+                    return Err(self.at(v.span(), "the polygon's edges cross each other: expected a simple polygon"));
+                }
+                ArenaShape::Polygon { vertices }
+            }
+            other => {
+                return Err(self.at(
+                    a.shape.span(),
+                    format!("unknown arena shape \"{other}\": expected \"ellipse\", \"rect\" or \"polygon\""),
+                ))
+            }
+        };
+        Ok(Arena { shape, wall_height_mm })
+    }
+
+    fn obstacle(&self, raw: &Spanned<RawObstacle>) -> Result<Obstacle, ScenarioError> {
+        let o = raw.get_ref();
+        let at = raw.span();
+        let centre = DVec2::new(o.x_mm, o.y_mm);
+        let span = |v: &Option<Spanned<f64>>| v.as_ref().map(|s| s.span());
+        let height_mm = self.optional_positive(&o.height_mm, "height_mm", DEFAULT_HEIGHT_MM)?;
+        match o.shape.get_ref().as_str() {
+            "box" => {
+                self.reject(&[("radius_mm", span(&o.radius_mm))], "box")?;
+                Ok(Obstacle::Box {
+                    centre,
+                    size_mm: DVec2::new(
+                        self.positive(&o.size_x_mm, "size_x_mm", "a box obstacle", &at)?,
+                        self.positive(&o.size_y_mm, "size_y_mm", "a box obstacle", &at)?,
+                    ),
+                    angle_rad: o.angle_deg.as_ref().map_or(0.0, |a| a.get_ref().to_radians()),
+                    height_mm,
+                })
+            }
+            "cylinder" => {
+                self.reject(
+                    &[
+                        ("size_x_mm", span(&o.size_x_mm)),
+                        ("size_y_mm", span(&o.size_y_mm)),
+                        ("angle_deg", span(&o.angle_deg)),
+                    ],
+                    "cylinder",
+                )?;
+                Ok(Obstacle::Cylinder {
+                    centre,
+                    radius_mm: self.positive(
+                        &o.radius_mm,
+                        "radius_mm",
+                        "a cylinder obstacle",
+                        &at,
+                    )?,
+                    height_mm,
+                })
+            }
+            other => Err(self.at(
+                o.shape.span(),
+                format!("unknown obstacle shape \"{other}\": expected \"box\" or \"cylinder\""),
+            )),
+        }
+    }
+
+    fn robot(&self, raw: &Spanned<RawRobot>, arenas: usize) -> Result<RobotSpec, ScenarioError> {
+        let r = raw.get_ref();
+        let kind = *r.kind.get_ref();
+        let mode = match &r.mode {
+            None => 0,
+            Some(m) => u8::try_from(*m.get_ref()).ok().filter(|m| *m <= 15).ok_or_else(|| {
+                self.at(
+                    m.span(),
+                    format!(
+                        "mode {} is out of range: expected 0 to 15 (four switches)",
+                        m.get_ref()
+                    ),
+                )
+            })?,
+        };
+        let ir_channel = match (&r.ir_channel, kind) {
+            (None, RobotKind::Dwarf) => None,
+            (None, RobotKind::Learning) => {
+                return Err(self.at(
+                    r.kind.span(),
+                    format!("a learning robot needs `ir_channel` (0 to {})", IR_CHANNELS - 1),
+                ))
+            }
+            (Some(c), RobotKind::Dwarf) => {
+                return Err(self.at(c.span(), "a dwarf has no infrared link: remove `ir_channel`"))
+            }
+            (Some(c), RobotKind::Learning) => Some(
+                u8::try_from(*c.get_ref()).ok().filter(|c| *c < IR_CHANNELS).ok_or_else(|| {
+                    self.at(
+                        c.span(),
+                        format!(
+                            "ir_channel {} is out of range: expected 0 to {}",
+                            c.get_ref(),
+                            IR_CHANNELS - 1
+                        ),
+                    )
+                })?,
+            ),
+        };
+        let arena =
+            usize::try_from(*r.arena.get_ref()).ok().filter(|a| *a < arenas).ok_or_else(|| {
+                let have = match arenas {
+                    0 => "the file defines no [[arena]]".to_string(),
+                    1 => "the file defines 1 arena (index 0)".to_string(),
+                    n => format!("the file defines {n} arenas (0 to {})", n - 1),
+                };
+                self.at(
+                    r.arena.span(),
+                    format!("arena {} does not exist: {have}", r.arena.get_ref()),
+                )
+            })?;
+        let rom = match &r.rom {
+            None => RomSource::Builtin(
+                match kind {
+                    RobotKind::Learning => "learner",
+                    RobotKind::Dwarf => "dwarf",
+                }
+                .to_string(),
+            ),
+            Some(s) => match s.get_ref().strip_prefix("builtin:") {
+                Some("") => return Err(self.at(s.span(), "expected a name after \"builtin:\"")),
+                Some(name) => RomSource::Builtin(name.to_string()),
+                None if s.get_ref().is_empty() => {
+                    return Err(
+                        self.at(s.span(), "expected \"builtin:<name>\" or a file path, found \"\"")
+                    )
+                }
+                None => RomSource::File(PathBuf::from(s.get_ref())),
+            },
+        };
+        if !(r.x_mm.get_ref().is_finite() && r.y_mm.is_finite() && r.heading_deg.is_finite()) {
+            return Err(self.at(r.x_mm.span(), "the pose must be finite numbers"));
+        }
+        Ok(RobotSpec {
+            kind,
+            rom,
+            mode,
+            pose: Pose::from_degrees(*r.x_mm.get_ref(), r.y_mm, r.heading_deg),
+            ir_channel,
+            arena,
+            line: self.line_of(&raw.span()),
+        })
+    }
+}
+
+impl Scenario {
+    /// The paper's set-up: two learning robots, each in its own ellipse, side by side.
+    pub fn paper() -> Scenario {
+        Self::parse(PAPER_TOML, PAPER_NAME).expect("the embedded paper.toml is checked by tests")
+    }
+
+    /// Reads and checks a scenario file; relative ROM paths become relative to its folder.
+    pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
+        let mut s = Self::parse(&text, &file)?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        for r in &mut s.robots {
+            if let RomSource::File(p) = &mut r.rom {
+                if p.is_relative() {
+                    *p = dir.join(&*p);
+                }
+            }
+        }
+        Ok(s)
+    }
+
+    /// Parses and checks scenario text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+        let loc = Locator { file, text };
+        let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            let msg = e.message().trim_end().lines().collect::<Vec<_>>().join(": ");
+            loc.at(e.span().unwrap_or(0..0), msg)
+        })?;
+        let duration_s = *raw.duration_s.get_ref();
+        if !(duration_s.is_finite() && duration_s > 0.0) {
+            return Err(loc.at(
+                raw.duration_s.span(),
+                format!("duration_s must be a positive number of seconds, found {duration_s}"),
+            ));
+        }
+        let arenas = raw.arena.iter().map(|a| loc.arena(a)).collect::<Result<Vec<_>, _>>()?;
+        let obstacles =
+            raw.obstacle.iter().map(|o| loc.obstacle(o)).collect::<Result<Vec<_>, _>>()?;
+        let mut world = World::new(arenas.clone(), obstacles.clone());
+        let mut robots: Vec<RobotSpec> = Vec::with_capacity(raw.robot.len());
+        for (i, r) in raw.robot.iter().enumerate() {
+            let spec = loc.robot(r, arenas.len())?;
+            if let Some(c) = spec.ir_channel {
+                if let Some((j, first)) =
+                    robots.iter().enumerate().find(|(_, o)| o.ir_channel == Some(c))
+                {
+                    let at = r.get_ref().ir_channel.as_ref().map_or(r.span(), |s| s.span());
+                    return Err(loc.at(
+                        at,
+                        format!(
+                            "ir_channel {c} is already used by robot {j} (line {}): each learning robot needs its own channel",
+                            first.line
+                        ),
+                    ));
+                }
+            }
+            let index = world.add_robot(spec.kind.chassis(), spec.pose, spec.arena);
+            let at = r.get_ref().x_mm.span();
+            match world.obstruction(index, spec.pose) {
+                None => {}
+                Some(crate::world::Target::Wall(a)) => {
+                    return Err(loc.at(
+                        at,
+                        format!(
+                            "robot {i} at x {} mm, y {} mm, heading {} deg does not fit inside arena {a}: its 140 x 130 mm footprint crosses the wall",
+                            spec.pose.x_mm,
+                            spec.pose.y_mm,
+                            spec.pose.heading_rad.to_degrees()
+                        ),
+                    ))
+                }
+                Some(crate::world::Target::Obstacle(o)) => {
+                    return Err(loc.at(at, format!("robot {i} overlaps obstacle {o}")))
+                }
+                Some(crate::world::Target::Robot(j)) => {
+                    return Err(loc.at(
+                        at,
+                        format!("robot {i} overlaps robot {j} (line {})", robots[j].line),
+                    ))
+                }
+            }
+            robots.push(spec);
+        }
+        Ok(Scenario {
+            name: file.to_string(),
+            seed: *raw.seed.get_ref(),
+            duration_s,
+            arenas,
+            obstacles,
+            robots,
+        })
+    }
+
+    /// The world at the start: arenas, obstacles, and robot `i` of the scenario as robot `i`
+    /// of the world.
+    pub fn world(&self) -> World {
+        let mut w = World::new(self.arenas.clone(), self.obstacles.clone());
+        for r in &self.robots {
+            w.add_robot(r.kind.chassis(), r.pose, r.arena);
+        }
+        w
+    }
+}
