@@ -3,16 +3,20 @@
 //! - [`z80`]: the CPU core, exact to the T-state; knows only the [`bus::Bus`] trait.
 //! - [`bus`]: the trait the core talks through, one call per machine cycle with its T-state.
 //! - [`time`]: [`time::Tstates`], the clock.
+//! - [`board`]: the learning robot and the Seven Dwarf: memory, ports, interrupts.
+//! - [`trace`]: bus traces and VCD waveforms.
 //! - [`world`]: arenas, obstacles, kinematics, sonar and infrared physics.
 //! - [`scenario`]: scenario files.
 //! - [`cpm`]: a minimal CP/M environment for running test programs on the core.
 //! - [`selfcheck`]: the CPU self-check.
 
+pub mod board;
 pub mod bus;
 pub mod cpm;
 pub mod scenario;
 pub mod selfcheck;
 pub mod time;
+pub mod trace;
 pub mod world;
 pub mod z80;
 

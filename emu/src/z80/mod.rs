@@ -200,6 +200,22 @@ impl Z80 {
         self.last_q = 0;
     }
 
+    /// In HALT: accounts for `cycles` NOP M1 cycles at once (4 T and one R increment each)
+    /// without reporting their fetches, for a board that skips idle time to its next event.
+    /// Does nothing outside HALT.
+    pub fn skip_halt_cycles(&mut self, cycles: u64) {
+        if !self.regs.halted || self.pending_prefix != HL {
+            return;
+        }
+        self.t += 4 * cycles;
+        let r = self.regs.r;
+        self.regs.r = (r & 0x80) | ((r as u64 + cycles) & 0x7F) as u8;
+        self.last_q = 0;
+        self.regs.q = 0;
+        self.regs.ei = false;
+        self.regs.p = false;
+    }
+
     /// What the last [`Z80::step`] did (None before the first).
     pub fn last_step(&self) -> Option<StepKind> {
         self.last_kind

@@ -1,0 +1,337 @@
+//! The learning robot: Z80 + EPROM + RAM + the devices on their ports.
+//!
+//! The port map and the interrupt chain are the tables of
+//! [`robo80_peripherals::portmap`]: a 74HC138 on A6..A4 selects a 16-port block, A3..A0 are
+//! the device's register offset; ports 80h-FFh select nothing and read FFh. The Z80 puts the
+//! port number on A7..A0 (A15..A8 carry A or B, ignored by this decoder).
+//!
+//! Interrupts (IM 2): the devices' request lines feed the daisy chain; the chain drives /INT
+//! and answers the acknowledge cycle with the vector; the board watches opcode fetches for
+//! RETI (ED 4D) and tells the chain, as Z80-family peripherals do by decoding the data bus.
+//!
+//! Time: devices are advanced lazily, at the T-state of each port access and whenever the
+//! CPU samples /INT; between device events the line cannot change, so sampling it costs a
+//! comparison. A CPU in HALT skips straight to the next device event.
+
+use super::memory::{self, Region, RAM_SIZE, ROM_SIZE};
+use super::{BoardError, Surroundings};
+use crate::bus::{Bus, Cycle};
+use crate::time::Tstates;
+use crate::trace::{BusEvent, BusTrace};
+use crate::z80::Z80;
+use robo80_peripherals::intc::InterruptController;
+use robo80_peripherals::ir::IrModem;
+use robo80_peripherals::motor::driver::MotorDriver;
+use robo80_peripherals::panel::Panel;
+use robo80_peripherals::portmap::{self, LEARNER_IRQS};
+use robo80_peripherals::sonar::{FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::timer::Timer;
+use robo80_peripherals::Device;
+
+/// How a learning robot is built and set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LearnerConfig {
+    /// The four mode-select switches (bits 3..0).
+    pub switches: u8,
+    /// The IR carrier channel the robot transmits and first listens on (0..=4).
+    pub ir_channel: u8,
+    /// Seed of the robot's random streams (sonar noise, motor mismatch, IR bit errors).
+    pub seed: u64,
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        LearnerConfig { switches: 0, ir_channel: 0, seed: 1 }
+    }
+}
+
+/// Everything on the board but the CPU: memory and devices. Implements [`Bus`] together with
+/// a [`Surroundings`] (see [`LearnerBus`]).
+#[derive(Clone, Debug)]
+pub struct LearnerHardware {
+    rom: Box<[u8]>,
+    ram: Box<[u8]>,
+    pub intc: InterruptController,
+    pub timer: Timer,
+    pub sonar: Sonar,
+    pub motors: MotorDriver,
+    pub ir: IrModem,
+    pub panel: Panel,
+    /// Writes to the EPROM's addresses (ignored by the chip): a firmware bug worth seeing.
+    pub rom_writes: u64,
+    /// Port accesses (or all cycles) with their T-states, when enabled.
+    pub trace: Option<BusTrace>,
+    last_fetch_was_ed: bool,
+    /// The /INT line is known not to change before this T-state (unless a port is touched).
+    int_valid_until: u64,
+    int_level: bool,
+}
+
+/// The CPU's view of the board during a run: the hardware plus the world around it.
+pub struct LearnerBus<'a, S: Surroundings> {
+    pub hw: &'a mut LearnerHardware,
+    pub env: &'a mut S,
+}
+
+/// A learning robot's electronics.
+#[derive(Clone, Debug)]
+pub struct LearningRobot {
+    pub cpu: Z80,
+    pub hw: LearnerHardware,
+}
+
+impl LearnerHardware {
+    fn new(rom: &[u8], cfg: &LearnerConfig) -> Result<Self, BoardError> {
+        if rom.len() > ROM_SIZE {
+            return Err(BoardError::RomTooBig { len: rom.len(), max: ROM_SIZE });
+        }
+        if cfg.ir_channel > 4 {
+            return Err(BoardError::BadChannel(cfg.ir_channel));
+        }
+        // Unprogrammed EPROM cells read FFh (RST 38h).
+        let mut image = vec![0xFF; ROM_SIZE].into_boxed_slice();
+        image[..rom.len()].copy_from_slice(rom);
+        Ok(LearnerHardware {
+            rom: image,
+            ram: vec![0; RAM_SIZE].into_boxed_slice(),
+            intc: InterruptController::new(LEARNER_IRQS.len()),
+            timer: Timer::new(),
+            sonar: Sonar::new(FrontEnd::default(), cfg.seed),
+            motors: MotorDriver::seeded(cfg.seed),
+            ir: IrModem::new(cfg.ir_channel, cfg.seed),
+            panel: Panel::new(cfg.switches & 0x0F),
+            rom_writes: 0,
+            trace: None,
+            last_fetch_was_ed: false,
+            int_valid_until: 0,
+            int_level: false,
+        })
+    }
+
+    /// The byte at `addr` as the CPU would read it, without side effects.
+    pub fn peek(&self, addr: u16) -> u8 {
+        match memory::region(addr) {
+            Region::Rom => self.rom[addr as usize],
+            Region::Ram => self.ram[(addr as usize) & (RAM_SIZE - 1)],
+        }
+    }
+
+    /// Writes RAM directly (a debugger's poke); ROM addresses are left alone.
+    pub fn poke(&mut self, addr: u16, value: u8) {
+        if memory::region(addr) == Region::Ram {
+            self.ram[(addr as usize) & (RAM_SIZE - 1)] = value;
+        }
+    }
+
+    /// The RAM, from 8000h.
+    pub fn ram(&self) -> &[u8] {
+        &self.ram
+    }
+
+    /// Brings every device to `t` and copies their request lines into the daisy chain.
+    fn sync_devices(&mut self, t: u64) {
+        self.ir.advance_to(t);
+        self.sonar.advance_to(t);
+        self.timer.advance_to(t);
+        self.motors.advance_to(t);
+        self.panel.advance_to(t);
+        for (k, src) in LEARNER_IRQS.iter().enumerate() {
+            let level = match src.device {
+                "ir" => self.ir.irq(),
+                "sonar" => self.sonar.irq(),
+                "timer" => self.timer.channel_irq(k.saturating_sub(2)),
+                _ => false,
+            };
+            self.intc.set_request(src.source as usize, level);
+        }
+        self.int_level = self.intc.int_line();
+        self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
+    }
+
+    /// The earliest T-state at which a device changes something the CPU can see.
+    pub fn next_event_t(&self) -> Option<u64> {
+        [self.ir.next_event_t(), self.sonar.next_event_t(), self.timer.next_event_t()]
+            .into_iter()
+            .flatten()
+            .min()
+    }
+
+    fn invalidate_int(&mut self) {
+        self.int_valid_until = 0;
+    }
+
+    #[inline]
+    fn record(&mut self, t: Tstates, cycle: Cycle, addr: u16, value: u8) {
+        if let Some(trace) = &mut self.trace {
+            trace.record(BusEvent { t, cycle, addr, value });
+        }
+    }
+
+    #[inline(always)]
+    fn mem_read(&self, addr: u16) -> u8 {
+        self.peek(addr)
+    }
+
+    fn port_read(&mut self, port: u16, t: u64) -> u8 {
+        self.invalidate_int();
+        let Some((block, offset)) = portmap::decode_port(port as u8) else {
+            return 0xFF;
+        };
+        match block.device {
+            "intc" => self.intc.read(offset, t),
+            "timer" => self.timer.read(offset, t),
+            "sonar" => self.sonar.read(offset, t),
+            "motor" => self.motors.read(offset, t),
+            "ir" => self.ir.read(offset, t),
+            "panel" => self.panel.read(offset, t),
+            _ => 0xFF,
+        }
+    }
+
+    fn port_write<S: Surroundings>(&mut self, env: &mut S, port: u16, value: u8, t: u64) {
+        self.invalidate_int();
+        let Some((block, offset)) = portmap::decode_port(port as u8) else {
+            return;
+        };
+        match block.device {
+            "intc" => self.intc.write(offset, value, t),
+            "timer" => self.timer.write(offset, value, t),
+            "sonar" => {
+                // A ping's outcome is fixed by what the set hears from the moment it starts:
+                // ask the world for the echo profile at this T-state, before the START lands.
+                if offset == Sonar::CTRL && value & SONAR_START != 0 {
+                    if let Some(set) = SonarSet::from_index(value & 0x03) {
+                        let profile = env.echo_profile(set, Tstates(t));
+                        // An invalid profile from the world keeps the old one.
+                        let _ = self.sonar.set_echo_profile(set, profile);
+                    }
+                }
+                self.sonar.write(offset, value, t)
+            }
+            "motor" => self.motors.write(offset, value, t),
+            "ir" => self.ir.write(offset, value, t),
+            "panel" => self.panel.write(offset, value, t),
+            _ => {}
+        }
+    }
+}
+
+/// CTRL.START of the sonar controller.
+const SONAR_START: u8 = 0x04;
+
+impl<S: Surroundings> Bus for LearnerBus<'_, S> {
+    #[inline]
+    fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
+        let hw = &mut *self.hw;
+        let op = hw.mem_read(addr);
+        // RETI is ED 4D in two opcode fetches: the daisy chain ends the service it sees.
+        if hw.last_fetch_was_ed && op == 0x4D {
+            hw.intc.reti();
+            hw.invalidate_int();
+        }
+        hw.last_fetch_was_ed = op == 0xED;
+        hw.record(t, Cycle::Fetch, addr, op);
+        op
+    }
+
+    #[inline]
+    fn read(&mut self, addr: u16, t: Tstates) -> u8 {
+        let v = self.hw.mem_read(addr);
+        self.hw.record(t, Cycle::MemRead, addr, v);
+        v
+    }
+
+    #[inline]
+    fn write(&mut self, addr: u16, value: u8, t: Tstates) {
+        let hw = &mut *self.hw;
+        match memory::region(addr) {
+            Region::Rom => hw.rom_writes += 1,
+            Region::Ram => hw.ram[(addr as usize) & (RAM_SIZE - 1)] = value,
+        }
+        hw.record(t, Cycle::MemWrite, addr, value);
+    }
+
+    fn input(&mut self, port: u16, t: Tstates) -> u8 {
+        let v = self.hw.port_read(port, t.0);
+        self.hw.record(t, Cycle::IoRead, port, v);
+        v
+    }
+
+    fn output(&mut self, port: u16, value: u8, t: Tstates) {
+        self.hw.port_write(self.env, port, value, t.0);
+        self.hw.record(t, Cycle::IoWrite, port, value);
+    }
+
+    fn int_ack(&mut self, t: Tstates) -> u8 {
+        let hw = &mut *self.hw;
+        hw.sync_devices(t.0);
+        let v = hw.intc.acknowledge();
+        hw.invalidate_int();
+        hw.record(t, Cycle::IntAck, 0, v);
+        v
+    }
+
+    #[inline]
+    fn int_line(&mut self, t: Tstates) -> bool {
+        let hw = &mut *self.hw;
+        if t.0 >= hw.int_valid_until {
+            hw.sync_devices(t.0);
+        }
+        hw.int_level
+    }
+}
+
+impl LearningRobot {
+    /// A robot running `rom` (at most 32 KiB, the rest of the EPROM reads FFh).
+    pub fn new(rom: &[u8], cfg: LearnerConfig) -> Result<Self, BoardError> {
+        let mut cpu = Z80::new();
+        cpu.reset();
+        Ok(LearningRobot { cpu, hw: LearnerHardware::new(rom, &cfg)? })
+    }
+
+    /// Runs one CPU step (see [`Z80::step`]).
+    pub fn step<S: Surroundings>(&mut self, env: &mut S) -> u32 {
+        let mut bus = LearnerBus { hw: &mut self.hw, env };
+        self.cpu.step(&mut bus)
+    }
+
+    /// Runs until the CPU clock reaches `until`; the last instruction may end past it. A CPU in
+    /// HALT skips whole 4 T NOP cycles up to the next device event or `until`.
+    pub fn run_until<S: Surroundings>(&mut self, until: Tstates, env: &mut S) {
+        while self.cpu.t < until {
+            if self.cpu.regs.halted {
+                self.skip_idle(until);
+                if self.cpu.t >= until {
+                    break;
+                }
+            }
+            let mut bus = LearnerBus { hw: &mut self.hw, env: &mut *env };
+            self.cpu.step(&mut bus);
+        }
+        self.hw.sync_devices(self.cpu.t.0);
+    }
+
+    /// In HALT with /INT quiet: jump over the NOP cycles before the next event, landing on the
+    /// first M1 boundary at which /INT is sampled at or after it.
+    fn skip_idle(&mut self, until: Tstates) {
+        let now = self.cpu.t.0;
+        // /INT is sampled at the last T-state of each cycle: the step starting at `s`
+        // samples at `s - 1`.
+        self.hw.sync_devices(now.saturating_sub(1));
+        if self.hw.int_level && self.cpu.regs.iff1 {
+            return;
+        }
+        let target = self.hw.next_event_t().unwrap_or(u64::MAX).min(until.0);
+        // Smallest s = now + 4k with s - 1 >= target.
+        if target + 1 > now {
+            let cycles = (target + 1 - now).div_ceil(4);
+            self.cpu.skip_halt_cycles(cycles);
+        }
+    }
+
+    /// Current wheel speeds (left, right) in mm/s, after bringing the motors to the CPU's time.
+    pub fn wheel_speeds_mm_s(&mut self) -> (f64, f64) {
+        self.hw.motors.advance_to(self.cpu.t.0);
+        self.hw.motors.wheel_speeds_mm_s()
+    }
+}

@@ -1,0 +1,100 @@
+//! VCD (IEEE 1364 value change dump) output: waveforms of bus traces and device signals.
+//!
+//! The timescale is one T-state, 125 ns, so a viewer's cursor reads T-states directly. Each
+//! signal is a named wire of 1 to 16 bits; changes are written in time order.
+
+use std::fmt::Write as _;
+
+/// One signal: a name, its width and its changes (T-state, value), in time order.
+#[derive(Clone, Debug)]
+pub struct Signal {
+    pub name: String,
+    pub width: u8,
+    pub changes: Vec<(u64, u64)>,
+}
+
+impl Signal {
+    pub fn new(name: &str, width: u8) -> Self {
+        Signal { name: name.to_string(), width: width.clamp(1, 64), changes: Vec::new() }
+    }
+
+    /// Records `value` at `t` (ignored if equal to the last value).
+    pub fn set(&mut self, t: u64, value: u64) {
+        if self.changes.last().map(|&(_, v)| v) != Some(value) {
+            self.changes.push((t, value));
+        }
+    }
+}
+
+/// Writes `signals` as a VCD file body under module `scope`.
+pub fn write_vcd(scope: &str, signals: &[Signal]) -> String {
+    let mut out = String::new();
+    out.push_str("$date robo80 $end\n$version robo80 ");
+    out.push_str(env!("CARGO_PKG_VERSION"));
+    out.push_str(" $end\n$timescale 125 ns $end\n");
+    let _ = writeln!(out, "$scope module {scope} $end");
+    let ids: Vec<String> = (0..signals.len()).map(identifier).collect();
+    for (s, id) in signals.iter().zip(&ids) {
+        let _ = writeln!(out, "$var wire {} {} {} $end", s.width, id, s.name);
+    }
+    out.push_str("$upscope $end\n$enddefinitions $end\n");
+    // Merge all changes in time order; ties keep signal order (deterministic).
+    let mut all: Vec<(u64, usize, u64)> = Vec::new();
+    for (k, s) in signals.iter().enumerate() {
+        all.extend(s.changes.iter().map(|&(t, v)| (t, k, v)));
+    }
+    all.sort_by_key(|&(t, k, _)| (t, k));
+    let mut last_t = None;
+    for (t, k, v) in all {
+        if last_t != Some(t) {
+            let _ = writeln!(out, "#{t}");
+            last_t = Some(t);
+        }
+        let s = &signals[k];
+        if s.width == 1 {
+            let _ = writeln!(out, "{}{}", v & 1, ids[k]);
+        } else {
+            let _ = writeln!(out, "b{:b} {}", v, ids[k]);
+        }
+    }
+    out
+}
+
+/// VCD identifiers: printable ASCII 33..126, base 94.
+fn identifier(mut n: usize) -> String {
+    let mut s = String::new();
+    loop {
+        s.push((33 + (n % 94) as u8) as char);
+        n /= 94;
+        if n == 0 {
+            break;
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_two_signal_dump_by_hand() {
+        let mut clk = Signal::new("tx", 1);
+        clk.set(0, 1);
+        clk.set(10, 0);
+        clk.set(12, 0); // no change: not written
+        let mut bus = Signal::new("data", 8);
+        bus.set(10, 0xA5);
+        let vcd = write_vcd("robot", &[clk, bus]);
+        let body = vcd.split("$enddefinitions $end\n").nth(1).unwrap();
+        assert_eq!(body, "#0\n1!\n#10\n0!\nb10100101 \"\n");
+        assert!(vcd.contains("$var wire 8 \" data $end"));
+        assert!(vcd.contains("$timescale 125 ns $end"));
+    }
+
+    #[test]
+    fn identifiers_are_unique() {
+        let ids: std::collections::BTreeSet<String> = (0..10_000).map(identifier).collect();
+        assert_eq!(ids.len(), 10_000);
+    }
+}
