@@ -29,6 +29,8 @@ pub enum UnOp {
 /// Binary operators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BinOp {
+    LogOr,
+    LogAnd,
     Or,
     Xor,
     And,
@@ -129,9 +131,9 @@ impl<'a> P<'a> {
 
     fn binop(i: &str, level: usize) -> Option<(BinOp, usize)> {
         let ops: &[(&str, BinOp)] = match level {
-            0 => &[("||", BinOp::Or), ("|", BinOp::Or)],
+            0 => &[("||", BinOp::LogOr), ("|", BinOp::Or)],
             1 => &[("^", BinOp::Xor)],
-            2 => &[("&&", BinOp::And), ("&", BinOp::And)],
+            2 => &[("&&", BinOp::LogAnd), ("&", BinOp::And)],
             3 => &[("==", BinOp::Eq), ("!=", BinOp::Ne), ("<>", BinOp::Ne), ("=", BinOp::Eq)],
             4 => &[("<=", BinOp::Le), (">=", BinOp::Ge), ("<", BinOp::Lt), (">", BinOp::Gt)],
             5 => &[("<<", BinOp::Shl), (">>", BinOp::Shr)],
@@ -384,6 +386,8 @@ pub fn eval(e: &Expr, s: &dyn Scope) -> Result<i64, EvalError> {
             let x = eval(a, s)?;
             let y = eval(b, s)?;
             match op {
+                BinOp::LogOr => truth(x != 0 || y != 0),
+                BinOp::LogAnd => truth(x != 0 && y != 0),
                 BinOp::Or => x | y,
                 BinOp::Xor => x ^ y,
                 BinOp::And => x & y,
