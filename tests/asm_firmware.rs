@@ -17,3 +17,27 @@ fn boot_rom_is_the_assembled_stub_with_its_symbols() {
     assert_eq!(firmware::boot_symbol("nonexistent"), None);
     assert!(firmware::BOOT_SYMBOLS.windows(2).all(|w| w[0].0 < w[1].0));
 }
+
+#[test]
+fn boot_stub_clears_ram_marks_boot_done_and_halts_on_the_core() {
+    use robo80_emu::{FlatRam, Z80};
+    let mut ram = FlatRam::default();
+    // RAM starts full of junk, so clearing it is observable.
+    for (i, b) in ram.mem.iter_mut().enumerate().skip(0x8000) {
+        *b = (i as u8) | 1;
+    }
+    ram.load(0, firmware::BOOT_ROM);
+    let mut cpu = Z80::new();
+    let mut steps = 0u32;
+    while !cpu.regs.halted && steps < 100_000 {
+        cpu.step(&mut ram);
+        steps += 1;
+    }
+    assert!(cpu.regs.halted, "the stub did not reach HALT");
+    let done = firmware::boot_symbol("boot_done").unwrap() as usize;
+    assert_eq!(ram.mem[done], 0xA5);
+    assert!(ram.mem[0x8001..].iter().all(|&b| b == 0), "RAM not cleared");
+    assert_eq!(cpu.regs.sp, 0x0000);
+    assert!(!cpu.regs.iff1);
+    assert_eq!(cpu.regs.pc, firmware::boot_symbol("idle").unwrap() as u16 + 1);
+}
