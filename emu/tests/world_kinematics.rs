@@ -149,3 +149,21 @@ fn robot_in_paper_arena_stays_inside_while_driving_arcs_for_a_minute() {
     }
     assert!(w.robots[r].collisions > 0);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Whatever the wheel speeds (up to 1 m/s) and step (up to 0.2 s, i.e. 200 mm), the robot
+    /// never ends a step outside the paper ellipse or overlapping the 10 mm post in it.
+    #[test]
+    fn no_step_ends_in_a_wall_or_an_obstacle(
+        cmds in proptest::collection::vec((-1000.0f64..1000.0, -1000.0f64..1000.0, 0.001f64..0.2), 1..60)
+    ) {
+        let mut w = World::paper_arenas();
+        w.obstacles.push(Obstacle::Cylinder { centre: DVec2::new(-700.0, 0.0), radius_mm: 5.0, height_mm: 120.0 });
+        let r = w.add_robot(C, Pose::from_degrees(-1000.0, 0.0, 0.0), 0);
+        for (l, rr, dt) in cmds {
+            w.step_robot(r, WheelSpeeds::new(l, rr), dt);
+            prop_assert!(w.obstruction(r, w.robots[r].pose).is_none(), "{:?}", w.robots[r].pose);
+        }
+    }
+}

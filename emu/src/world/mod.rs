@@ -144,10 +144,19 @@ impl World {
         if let Some(i) = self.obstacles.iter().position(|o| o.overlaps_obb(&fp)) {
             return Some(Target::Obstacle(i));
         }
+        // Bounding circles about the footprint centres first: most pairs are far apart.
+        let reach = fp.half_mm.length();
         self.robots
             .iter()
             .enumerate()
-            .find(|(j, other)| *j != index && other.footprint().overlaps(&fp))
+            .find(|(j, other)| {
+                if *j == index {
+                    return false;
+                }
+                let ofp = other.footprint();
+                let r = reach + ofp.half_mm.length();
+                fp.centre.distance_squared(ofp.centre) <= r * r && ofp.overlaps(&fp)
+            })
             .map(|(j, _)| Target::Robot(j))
     }
 
