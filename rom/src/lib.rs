@@ -12,6 +12,7 @@
 pub mod asm;
 pub mod diag;
 pub mod disasm;
+pub mod eeprom;
 pub mod encode;
 pub mod expr;
 pub mod syntax;

@@ -6,9 +6,11 @@
 //! T-state. Motor outputs (wheel speeds) and IR bits are read from the devices by the
 //! simulation between runs.
 
+pub mod dwarf;
 pub mod learner;
 pub mod memory;
 
+pub use dwarf::{DwarfLatch, SevenDwarf};
 pub use learner::{LearnerConfig, LearnerHardware, LearningRobot};
 
 use crate::time::Tstates;

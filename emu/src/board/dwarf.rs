@@ -1,0 +1,100 @@
+//! The Seven Dwarf: no CPU. Two sonar pairs give four bits (direction of the nearest
+//! obstacle, three bits of range); with the four mode switches they address a 256-byte
+//! EEPROM whose eight data bits drive two 4-bit motor drivers; all of it 40 times a second.
+//!
+//! ```text
+//!   EEPROM address  A7..A4 mode switches | A3 DIR (1 = right nearer) | A2..A0 range code
+//!   EEPROM data     D7..D4 left motor    | D3..D0 right motor  (DIR 1 = forward, SPEED 0..7)
+//! ```
+//!
+//! Timing (see [`robo80_peripherals::dwarf`]): cycle c pings both pairs at `c * 200,000 T`
+//! (25 ms), latches the sensor bits at `c * 200,000 + 24,320 T`, and the motor drivers take the
+//! EEPROM's output at the same T-state.
+
+use super::{BoardError, Surroundings};
+use crate::time::Tstates;
+use robo80_peripherals::dwarf::{eeprom_address, split_motor_data, DwarfSonar, Eeprom256, CYCLE_T};
+use robo80_peripherals::motor::{DwarfMotor, MotorParams};
+use robo80_peripherals::sonar::SonarSet;
+
+/// One latch of the Dwarf's look-up loop, for traces and tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DwarfLatch {
+    pub t: Tstates,
+    pub address: u8,
+    pub data: u8,
+}
+
+/// A Seven Dwarf's electronics.
+#[derive(Clone, Debug)]
+pub struct SevenDwarf {
+    pub eeprom: Eeprom256,
+    pub sonar: DwarfSonar,
+    pub left: DwarfMotor,
+    pub right: DwarfMotor,
+    /// The four mode-select switches.
+    pub mode: u8,
+    now: Tstates,
+    /// The latest latches (bounded).
+    pub latches: Vec<DwarfLatch>,
+    latch_limit: usize,
+}
+
+impl SevenDwarf {
+    /// A Dwarf with EEPROM image `image` (exactly 256 bytes) and mode switches `mode`.
+    pub fn new(image: &[u8], mode: u8, seed: u64) -> Result<Self, BoardError> {
+        let eeprom =
+            Eeprom256::from_image(image).map_err(|_| BoardError::EepromSize { len: image.len() })?;
+        Ok(SevenDwarf {
+            eeprom,
+            sonar: DwarfSonar::new(seed),
+            left: DwarfMotor::new(MotorParams::sample(seed, 0)),
+            right: DwarfMotor::new(MotorParams::sample(seed, 1)),
+            mode: mode & 0x0F,
+            now: Tstates::ZERO,
+            latches: Vec::new(),
+            latch_limit: 4096,
+        })
+    }
+
+    /// The board's time.
+    pub fn now(&self) -> Tstates {
+        self.now
+    }
+
+    /// Runs the look-up loop up to `until`: for each latch, the world says what the two pairs
+    /// hear at the cycle's ping, the sensor bits and switches address the EEPROM, and the
+    /// motors take its data.
+    pub fn run_until<S: Surroundings>(&mut self, until: Tstates, env: &mut S) {
+        while let Some(latch_t) = self.sonar.next_event_t() {
+            if latch_t > until.0 {
+                break;
+            }
+            let ping_t = Tstates(latch_t - latch_t % CYCLE_T);
+            for (pair, set) in [(0, SonarSet::FrontLeft), (1, SonarSet::FrontRight)] {
+                // An invalid profile from the world keeps the last one.
+                let _ = self.sonar.set_echo_profile(pair, env.echo_profile(set, ping_t));
+            }
+            self.left.advance_to(latch_t);
+            self.right.advance_to(latch_t);
+            self.sonar.advance_to(latch_t);
+            let address = eeprom_address(self.mode, self.sonar.nibble());
+            let data = self.eeprom.read(address);
+            let (l, r) = split_motor_data(data);
+            self.left.set_nibble(l, latch_t);
+            self.right.set_nibble(r, latch_t);
+            if self.latches.len() == self.latch_limit {
+                self.latches.remove(0);
+            }
+            self.latches.push(DwarfLatch { t: Tstates(latch_t), address, data });
+        }
+        self.left.advance_to(until.0);
+        self.right.advance_to(until.0);
+        self.now = self.now.max(until);
+    }
+
+    /// Wheel speeds (left, right) in mm/s at the board's time.
+    pub fn wheel_speeds_mm_s(&self) -> (f64, f64) {
+        (self.left.wheel_speed_mm_s(), self.right.wheel_speed_mm_s())
+    }
+}

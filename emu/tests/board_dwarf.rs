@@ -1,0 +1,56 @@
+//! The Seven Dwarf: sonar bits and mode switches address the EEPROM, 40 times a second, and
+//! its data drives the two 4-bit motor drivers. Tables from `asm-learner/dwarfs/paper.dwarf`.
+
+use robo80_emu::board::{FixedEchoes, OpenSpace, SevenDwarf};
+use robo80_emu::Tstates;
+use robo80_peripherals::sonar::EchoProfile;
+
+fn paper_table() -> [u8; 256] {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../asm-learner/dwarfs/paper.dwarf");
+    let text = std::fs::read_to_string(path).unwrap();
+    robo80_rom::eeprom::build_table("paper.dwarf", &text).unwrap_or_else(|e| panic!("{e}")).image
+}
+
+#[test]
+fn the_table_is_read_forty_times_a_second_at_the_latch_tstate() {
+    let mut dwarf = SevenDwarf::new(&paper_table(), 0, 7).unwrap();
+    dwarf.run_until(Tstates::from_ms(1000), &mut OpenSpace);
+    // Latch k at 200,000 k + 24,320 T <= 8,000,000 T: k = 0..=39, 40 latches.
+    assert_eq!(dwarf.latches.len(), 40);
+    assert_eq!(dwarf.latches[0].t, Tstates(24_320));
+    assert_eq!(dwarf.latches[39].t, Tstates(39 * 200_000 + 24_320));
+    // Nothing in range, mode 0: address 0000 0 111 = 07h, data F7 F7 = FFh.
+    assert!(dwarf.latches.iter().all(|l| l.address == 0x07 && l.data == 0xFF));
+    let (l, r) = dwarf.wheel_speeds_mm_s();
+    assert!(l > 800.0 && r > 800.0, "full ahead: {l} {r} mm/s");
+}
+
+#[test]
+fn an_obstacle_near_on_the_left_turns_the_avoider_right_on_the_spot() {
+    let mut dwarf = SevenDwarf::new(&paper_table(), 0, 7).unwrap();
+    // Pair 0 (front-left) hears a wall at 100 mm, pair 1 nothing: DIR 0, range code 1
+    // (80-149 mm): address 0000 0 001 = 01h -> `L 0-1 F5 R5` = 1101 0101 = D5h.
+    let mut env = FixedEchoes([EchoProfile::none(), EchoProfile::wall(100.0), EchoProfile::none()]);
+    dwarf.run_until(Tstates::from_ms(500), &mut env);
+    let last = dwarf.latches.last().unwrap();
+    assert_eq!((last.address, last.data), (0x01, 0xD5));
+    let (l, r) = dwarf.wheel_speeds_mm_s();
+    assert!(l > 300.0 && r < -300.0, "spin right: {l} {r} mm/s");
+    assert!((l + r).abs() < 0.2 * l, "about equal and opposite: {l} {r}");
+}
+
+#[test]
+fn the_mode_switches_select_the_controller() {
+    // Mode 1 (follow) with an object far on the right (400 mm, code 5): `R 4-6 F7 F4`.
+    let mut dwarf = SevenDwarf::new(&paper_table(), 1, 7).unwrap();
+    let mut env = FixedEchoes([EchoProfile::none(), EchoProfile::none(), EchoProfile::wall(400.0)]);
+    dwarf.run_until(Tstates::from_ms(100), &mut env);
+    let last = dwarf.latches.last().unwrap();
+    // Address 0001 1 101 = 1Dh; data 1111 1100 = FCh.
+    assert_eq!((last.address, last.data), (0x1D, 0xFC));
+}
+
+#[test]
+fn a_wrong_sized_image_is_an_error() {
+    assert!(SevenDwarf::new(&[0; 255], 0, 1).is_err());
+}
