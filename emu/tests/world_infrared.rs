@@ -121,3 +121,24 @@ fn paper_set_up_links_are_clear_and_practically_error_free() {
     assert!(l.clear);
     assert!(l.bit_error_probability < 5e-15, "{l:?}");
 }
+
+#[test]
+fn a_box_taller_than_the_line_blocks_and_a_low_one_does_not() {
+    // A 150 mm high box between the two arenas (x = 950..1050) is above the line (about
+    // 130 mm there): blocked. A 100 mm box is below it: clear.
+    let mut w = two_boxes(120.0);
+    let p = IrParams::default();
+    let post = |h: f64| robo80_emu::world::Obstacle::Box {
+        centre: DVec2::new(1000.0, 0.0),
+        size_mm: DVec2::splat(100.0),
+        angle_rad: 0.0,
+        height_mm: h,
+    };
+    w.obstacles.push(post(150.0));
+    assert!(!w.ir_line_of_sight(0, 1, &p));
+    w.obstacles[0] = post(100.0);
+    assert!(w.ir_line_of_sight(0, 1, &p));
+    // 5 m face to face: Eb/N0 = 10.85 -> 10 log10 = 10.35 dB.
+    let l = infrared::link(&Pose::default(), &Pose::from_degrees(5000.0, 0.0, 180.0), &p, true);
+    assert!((l.eb_n0_db() - 10.35).abs() < 0.01);
+}

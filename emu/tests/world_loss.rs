@@ -69,3 +69,12 @@ fn same_seed_same_errors_different_seed_different_errors() {
     assert_eq!(run(1), run(1));
     assert_ne!(run(1), run(2));
 }
+
+#[test]
+fn bad_state_combines_independent_causes() {
+    // Bad: 1 - (1 - 1e-3)(1 - 0.5) = 0.5005; Good: the geometry's 1e-3 alone.
+    let mut ge = GilbertElliott::default();
+    assert_eq!(ge.error_probability(1e-3), 1e-3);
+    ge.bad = true;
+    assert!((ge.error_probability(1e-3) - 0.5005).abs() < 1e-12);
+}

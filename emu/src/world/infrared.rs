@@ -79,6 +79,13 @@ pub struct IrLink {
     pub bit_error_probability: f64,
 }
 
+impl IrLink {
+    /// Eb/N0 in decibels (minus infinity when blocked).
+    pub fn eb_n0_db(&self) -> f64 {
+        10.0 * self.eb_n0.log10()
+    }
+}
+
 /// The Lambertian order `m` for a half-power full angle: `cos^m(half) = 1/2`.
 pub fn lambertian_order(half_power_full_angle_deg: f64) -> f64 {
     -std::f64::consts::LN_2 / (half_power_full_angle_deg / 2.0).to_radians().cos().ln()

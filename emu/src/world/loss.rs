@@ -97,7 +97,9 @@ impl GilbertElliott {
         let pi = self.stationary_bad();
         let s = if self.bad { 1.0 } else { 0.0 };
         let l = 1.0 - self.p_good_to_bad - self.p_bad_to_good;
-        let p_bad = pi + (s - pi) * l.powf(n as f64);
+        // powi for exactness with a negative l (p_gb + p_bg > 1); huge n has decayed anyway.
+        let decay = i32::try_from(n).map_or(0.0, |k| l.powi(k));
+        let p_bad = pi + (s - pi) * decay;
         self.bad = uniform(rng) < p_bad;
     }
 
