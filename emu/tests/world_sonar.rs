@@ -134,3 +134,29 @@ fn oblique_wall_outside_the_beam_returns_only_a_weak_echo() {
     assert!((s.amplitude / 0.005674 - 1.0).abs() < 0.01, "{e:?}");
     assert!((s.range_mm - 950.2).abs() < 0.5, "{e:?}");
 }
+
+#[test]
+fn tilted_walls_read_within_5_mm_of_the_perpendicular_distance() {
+    // Robot turned by `tilt` in front of the wall x = 1000: the transducer at
+    // (100 cos t, 100 sin t) is 1000 - 100 cos t from the wall along its normal. The echo
+    // comes from the strongest ray, a little off the normal, so it reads slightly long
+    // (at 20 degrees: d / cos 3 deg, +0.14%); the paper asks for 5 mm.
+    for tilt in [0.0f64, 5.0, 10.0, 15.0, 20.0, 25.0] {
+        let mut w = rect_world(2000.0, 20000.0);
+        let r = w.add_robot(Chassis::LEARNING, Pose::from_degrees(0.0, 0.0, tilt), 0);
+        let d = 1000.0 - 100.0 * tilt.to_radians().cos();
+        let e = strongest(&profile(&w, r, &Transducer::learning_robot()[0]));
+        assert!(e.range_mm >= d - 1e-6 && e.range_mm - d < 5.0, "tilt {tilt}: {e:?} vs {d}");
+    }
+}
+
+#[test]
+fn a_wall_touching_the_nose_gives_a_finite_echo() {
+    // Nose at 999 mm, wall at 1000: range 1 mm, spreading held at the 20 mm round trip:
+    // 1 / 0.02 = 50, times 1.02 (lobe + diffuse) and absorption over 20 mm (0.997): 50.85.
+    let mut w = rect_world(2000.0, 2000.0);
+    let r = w.add_robot(Chassis::LEARNING, Pose::new(899.0, 0.0, 0.0), 0);
+    let e = profile(&w, r, &Transducer::learning_robot()[0]);
+    assert!((e[0].range_mm - 1.0).abs() < 1e-6, "{e:?}");
+    assert!((e[0].amplitude - 50.85).abs() < 0.05, "{e:?}");
+}

@@ -10,6 +10,7 @@
 //!   `diffuse * cos(psi)` (-34 dB) for edges and rough spots; times the target's reflectivity.
 //! - Spreading: the echo of a mirror comes from the image source 2r away: `1 / (2 r)`, with
 //!   r in metres, so amplitude 1.0 is a perfect mirror 0.5 m away on the axis.
+//!   Closer than 10 mm (the near field) the spreading is held at its 10 mm value.
 //! - Air absorption: `alpha` dB/m (1.3) over the 2r round trip.
 //! - Grouping: within a run of neighbouring rays on one target, each local maximum of the
 //!   amplitude is one echo with that ray's range and amplitude (the specular point, which is
@@ -111,6 +112,9 @@ pub fn beam_gain(phi_rad: f64, beam_width_deg: f64) -> f64 {
     (-(phi_rad / half).powi(2) * std::f64::consts::LN_2).exp()
 }
 
+/// The shortest round trip used for spreading (m), see [`ray_amplitude`].
+pub const MIN_PATH_M: f64 = 0.02;
+
 /// Amplitude of the return of one ray: beam gain, surface, spreading and absorption.
 pub fn ray_amplitude(
     range_mm: f64,
@@ -122,7 +126,9 @@ pub fn ray_amplitude(
     let psi = cos_incidence.clamp(-1.0, 1.0).acos();
     let lobe = p.specular_lobe_deg.to_radians();
     let surface = (-(psi / lobe).powi(2)).exp() + p.diffuse * cos_incidence.max(0.0);
-    let path_m = 2.0 * range_mm / 1000.0;
+    // Inside the transducer's near field (a 16 mm disc at 8.6 mm wavelength: a^2 / lambda
+    // = 7.4 mm) spherical spreading no longer holds: hold the path at 20 mm or more.
+    let path_m = (2.0 * range_mm / 1000.0).max(MIN_PATH_M);
     let absorption = 10f64.powf(-p.absorption_db_per_m * path_m / 20.0);
     refl * gain * surface * absorption / path_m
 }
