@@ -32,6 +32,11 @@
 //! heading_deg = 0.0      # counter-clockwise from +x
 //! ir_channel = 0         # learning robots: 0 to 4 (220, 265, 310, 355, 400 kHz), unique
 //! arena = 0              # the arena it lives in
+//!
+//! [infrared]             # optional: the bursty loss process of every link
+//! packet_loss = 0.10     # share of 230-bit packets lost to bursts (default: 0.10)
+//! mean_burst_bits = 120  # mean fade length in bit periods (default 120 = 100 ms)
+//! error_in_bad = 0.5     # bit error probability during a fade (default 0.5)
 //! ```
 //!
 //! Errors name the file, line and column, show the line and say what was expected, both for
@@ -47,7 +52,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::world::geometry::polygon_self_intersects;
-use crate::world::{Arena, ArenaShape, Chassis, Obstacle, Pose, World};
+use crate::world::loss::PAPER_PACKET_BITS;
+use crate::world::{Arena, ArenaShape, Chassis, GilbertElliott, Obstacle, Pose, World};
 
 /// The paper's set-up, as shipped.
 pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
@@ -69,6 +75,8 @@ pub struct Scenario {
     pub arenas: Vec<Arena>,
     pub obstacles: Vec<Obstacle>,
     pub robots: Vec<RobotSpec>,
+    /// The loss process each infrared link starts from (in its Good state).
+    pub ir_loss: GilbertElliott,
 }
 
 /// Which machine a robot is.
@@ -210,6 +218,15 @@ struct RawScenario {
     obstacle: Vec<Spanned<RawObstacle>>,
     #[serde(default)]
     robot: Vec<Spanned<RawRobot>>,
+    infrared: Option<Spanned<RawInfrared>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInfrared {
+    packet_loss: Option<Spanned<f64>>,
+    mean_burst_bits: Option<Spanned<f64>>,
+    error_in_bad: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -508,6 +525,51 @@ impl Locator<'_> {
     }
 }
 
+impl Locator<'_> {
+    fn infrared(
+        &self,
+        raw: &Option<Spanned<RawInfrared>>,
+    ) -> Result<GilbertElliott, ScenarioError> {
+        let Some(raw) = raw else { return Ok(GilbertElliott::default()) };
+        let ir = raw.get_ref();
+        let check = |v: &Option<Spanned<f64>>,
+                     default: f64,
+                     ok: &dyn Fn(f64) -> bool,
+                     want: &str| match v {
+            None => Ok(default),
+            Some(s) if ok(*s.get_ref()) => Ok(*s.get_ref()),
+            Some(s) => Err(self.at(s.span(), format!("expected {want}, found {}", s.get_ref()))),
+        };
+        let loss = check(
+            &ir.packet_loss,
+            0.10,
+            &|x| (0.0..1.0).contains(&x),
+            "a packet loss from 0 up to (not including) 1",
+        )?;
+        let burst = check(
+            &ir.mean_burst_bits,
+            120.0,
+            &|x| x.is_finite() && x >= 1.0,
+            "a mean burst of at least 1 bit",
+        )?;
+        let e_bad = check(
+            &ir.error_in_bad,
+            0.5,
+            &|x| (0.0..=1.0).contains(&x),
+            "a probability from 0 to 1",
+        )?;
+        if loss > 0.0 && e_bad == 0.0 {
+            let at = ir.error_in_bad.as_ref().map_or(raw.span(), |s| s.span());
+            return Err(self
+                .at(at, "error_in_bad = 0 cannot lose packets: raise it or set packet_loss = 0"));
+        }
+        GilbertElliott::calibrated(loss, PAPER_PACKET_BITS, burst, e_bad).ok_or_else(|| {
+            let at = ir.packet_loss.as_ref().map_or(raw.span(), |s| s.span());
+            self.at(at, format!("bursts of {burst} bits with error_in_bad = {e_bad} cannot lose {loss} of the packets"))
+        })
+    }
+}
+
 impl Scenario {
     /// The paper's set-up: two learning robots, each in its own ellipse, side by side.
     pub fn paper() -> Scenario {
@@ -548,6 +610,7 @@ impl Scenario {
         let arenas = raw.arena.iter().map(|a| loc.arena(a)).collect::<Result<Vec<_>, _>>()?;
         let obstacles =
             raw.obstacle.iter().map(|o| loc.obstacle(o)).collect::<Result<Vec<_>, _>>()?;
+        let ir_loss = loc.infrared(&raw.infrared)?;
         let mut world = World::new(arenas.clone(), obstacles.clone());
         let mut robots: Vec<RobotSpec> = Vec::with_capacity(raw.robot.len());
         for (i, r) in raw.robot.iter().enumerate() {
@@ -600,6 +663,7 @@ impl Scenario {
             arenas,
             obstacles,
             robots,
+            ir_loss,
         })
     }
 

@@ -78,3 +78,18 @@ fn bad_state_combines_independent_causes() {
     ge.bad = true;
     assert!((ge.error_probability(1e-3) - 0.5005).abs() < 1e-12);
 }
+
+#[test]
+fn calibration_finds_the_default_for_ten_percent() {
+    // The default's mean good run (3256 bits) was found the same way, by the Python script
+    // quoted in `default_loses_about_ten_percent_of_packets` (3255.6 bits).
+    let ge = GilbertElliott::calibrated(0.10, PACKET_BITS, 120.0, 0.5).unwrap();
+    assert!((1.0 / ge.p_good_to_bad - 3255.6).abs() < 0.5, "{}", 1.0 / ge.p_good_to_bad);
+    assert!((ge.packet_loss_probability(PACKET_BITS, 0.0) - 0.10).abs() < 1e-9);
+    // No loss wanted: never Bad.
+    assert_eq!(
+        GilbertElliott::calibrated(0.0, PACKET_BITS, 120.0, 0.5).unwrap().p_good_to_bad,
+        0.0
+    );
+    assert!(GilbertElliott::calibrated(1.0, PACKET_BITS, 120.0, 0.5).is_none());
+}

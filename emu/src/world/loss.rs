@@ -21,6 +21,10 @@
 
 use rand_core::RngCore;
 
+/// The paper's packet on the wire: 23 bytes (2 sync + 1 id + 6 x 3 records + 2 checksum)
+/// of 10 UART bits (start, 8 data, stop).
+pub const PAPER_PACKET_BITS: u32 = 230;
+
 /// The state and parameters of one link's loss process.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GilbertElliott {
@@ -54,6 +58,41 @@ impl GilbertElliott {
             error_in_bad,
             bad: false,
         }
+    }
+
+    /// The process whose packets of `n_bits` are lost with probability `packet_loss` (no
+    /// geometric errors), for a given mean burst: solves for the mean good run by bisection
+    /// (the loss grows monotonically with the Good -> Bad rate). `None` if out of reach
+    /// (a loss of 1 or more, or more than the bursts can give).
+    pub fn calibrated(
+        packet_loss: f64,
+        n_bits: u32,
+        mean_bad_bits: f64,
+        error_in_bad: f64,
+    ) -> Option<Self> {
+        if !(0.0..1.0).contains(&packet_loss) || mean_bad_bits < 1.0 {
+            return None;
+        }
+        let with = |p_gb: f64| Self {
+            p_good_to_bad: p_gb,
+            ..Self::from_mean_bits(1.0, mean_bad_bits, error_in_bad)
+        };
+        if packet_loss == 0.0 {
+            return Some(with(0.0));
+        }
+        if with(1.0).packet_loss_probability(n_bits, 0.0) < packet_loss {
+            return None;
+        }
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..100 {
+            let mid = (lo + hi) / 2.0;
+            if with(mid).packet_loss_probability(n_bits, 0.0) < packet_loss {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(with((lo + hi) / 2.0))
     }
 
     /// Long-run share of bit periods spent Bad.
