@@ -20,6 +20,10 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Run a CP/M program (.COM) on the Z80 core, e.g. ZEXDOC or ZEXALL.
     Cpm(cli::cpm::CpmArgs),
+    /// Assemble Z80 source into a ROM image (with listing and symbols on request).
+    Asm(cli::asm::AsmArgs),
+    /// Disassemble a ROM image.
+    Disasm(cli::disasm::DisasmArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,5 +32,7 @@ fn main() -> ExitCode {
         None => cli::run::run(cli::run::RunArgs::default()),
         Some(Command::Run(args)) => cli::run::run(args),
         Some(Command::Cpm(args)) => cli::cpm::run(args),
+        Some(Command::Asm(args)) => cli::asm::run(args),
+        Some(Command::Disasm(args)) => cli::disasm::run(args),
     }
 }

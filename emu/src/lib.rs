@@ -7,12 +7,14 @@
 //! - [`trace`]: bus traces and VCD waveforms.
 //! - [`world`]: arenas, obstacles, kinematics, sonar and infrared physics.
 //! - [`scenario`]: scenario files.
+//! - [`firmware`]: the ROMs and EEPROM tables shipped with robo80, built at build time.
 //! - [`cpm`]: a minimal CP/M environment for running test programs on the core.
 //! - [`selfcheck`]: the CPU self-check.
 
 pub mod board;
 pub mod bus;
 pub mod cpm;
+pub mod firmware;
 pub mod scenario;
 pub mod selfcheck;
 pub mod time;

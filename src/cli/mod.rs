@@ -1,3 +1,5 @@
 //! The subcommands, one module each.
+pub mod asm;
 pub mod cpm;
+pub mod disasm;
 pub mod run;
