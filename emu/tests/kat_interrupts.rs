@@ -375,3 +375,56 @@ fn reti_returns_to_the_instruction_after_halt() {
     assert_eq!(cpu.regs.r, 7);
     assert_eq!(bus.of(Kind::Ack).len(), 1);
 }
+
+/// EI; HALT with /INT asserted: EI's delay covers the HALT instruction itself, so HALT is
+/// entered and the interrupt comes at the end of the HALT instruction, pushing HALT + 1.
+#[test]
+fn ei_halt_takes_the_interrupt_right_after_the_halt() {
+    let mut bus = RecBus::with(0x0100, &[0xFB, 0x76]); // EI; HALT
+    bus.int_from(0);
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    cpu.regs.im = 1;
+    assert_eq!(steps(&mut cpu, &mut bus, 3), [4, 4, 13]);
+    assert!(!cpu.regs.halted);
+    assert_eq!(cpu.regs.pc, 0x0038);
+    assert_eq!(bus.word(0x7FFE), 0x0102);
+}
+
+/// An interrupt between two passes of LDIR: the pass ends with PC back on the LDIR, so the
+/// response pushes the LDIR's own address and, after RETI, the copy carries on.
+///
+/// ```text
+/// 0100 21 00 20  LD HL,2000h  10
+/// 0103 11 00 30  LD DE,3000h  10
+/// 0106 01 03 00  LD BC,3      10
+/// 0109 ED B0     LDIR         21    first pass, /INT asserted at T = 35 (inside it)
+///                (IM 1)       13    pushes 0109h
+/// 0038 FB        EI            4
+/// 0039 ED 4D     RETI         14
+/// 0109 ED B0     LDIR         21 + 16   second and last pass
+/// 010B 76        HALT          4
+///                            ---
+///                            123
+/// ```
+#[test]
+fn an_interrupt_between_ldir_passes_resumes_the_copy() {
+    let mut bus = RecBus::with(
+        0x0100,
+        &[0x21, 0x00, 0x20, 0x11, 0x00, 0x30, 0x01, 0x03, 0x00, 0xED, 0xB0, 0x76],
+    );
+    bus.load(0x2000, &[0xA1, 0xA2, 0xA3]);
+    bus.load(0x0038, &[0xFB, 0xED, 0x4D]);
+    bus.int_from(35);
+    bus.ack_releases_int = true;
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 1);
+
+    assert_eq!(steps(&mut cpu, &mut bus, 5), [10, 10, 10, 21, 13]);
+    assert_eq!(bus.word(0x7FFE), 0x0109, "the interrupted LDIR's address");
+    assert_eq!((cpu.regs.b, cpu.regs.c), (0, 2));
+    assert_eq!(steps(&mut cpu, &mut bus, 5), [4, 14, 21, 16, 4]);
+    assert!(cpu.regs.halted);
+    assert_eq!(cpu.t.0, 123);
+    assert_eq!(&bus.mem[0x3000..0x3003], &[0xA1, 0xA2, 0xA3]);
+    assert_eq!(cpu.regs.sp, 0x8000);
+}

@@ -318,3 +318,78 @@ fn bus_stamps_follow_the_running_clock() {
     let t: Vec<_> = bus.log.iter().map(|a| a.t).collect();
     assert_eq!(t, [1001, 1005, 1009]);
 }
+
+/// A bus that adds `n` wait states to every machine cycle of one kind.
+struct Waiting {
+    inner: RecBus,
+    cycle: robo80_emu::Cycle,
+    n: u32,
+}
+
+impl robo80_emu::Bus for Waiting {
+    const HAS_WAIT_STATES: bool = true;
+    fn fetch(&mut self, addr: u16, t: robo80_emu::Tstates) -> u8 {
+        self.inner.fetch(addr, t)
+    }
+    fn read(&mut self, addr: u16, t: robo80_emu::Tstates) -> u8 {
+        self.inner.read(addr, t)
+    }
+    fn write(&mut self, addr: u16, value: u8, t: robo80_emu::Tstates) {
+        self.inner.write(addr, value, t)
+    }
+    fn wait_states(
+        &mut self,
+        cycle: robo80_emu::Cycle,
+        _addr: u16,
+        _t: robo80_emu::Tstates,
+    ) -> u32 {
+        if cycle == self.cycle {
+            self.n
+        } else {
+            0
+        }
+    }
+}
+
+/// One wait state on each memory write: PUSH BC = M1 5 + MW (3 + 1) + MW (3 + 1) = 13 T, the
+/// second write strobed one T-state later (at 10, not 9).
+#[test]
+fn a_wait_state_on_writes_lengthens_push_and_moves_the_second_write() {
+    let mut bus =
+        Waiting { inner: RecBus::with(0x0100, &[0xC5]), cycle: robo80_emu::Cycle::MemWrite, n: 1 };
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    cpu.regs.b = 0x12;
+    cpu.regs.c = 0x34;
+    assert_eq!(cpu.step(&mut bus), 13);
+    assert_eq!(
+        bus.inner.log,
+        [
+            acc(Kind::Fetch, 0x0100, 0xC5, 1),
+            acc(Kind::Write, 0x7FFF, 0x12, 6),
+            acc(Kind::Write, 0x7FFE, 0x34, 10),
+        ]
+    );
+}
+
+/// Two wait states on each opcode fetch: LD A,n; NOP = (4 + 2 + 3) + (4 + 2) = 15 T; the
+/// operand read moves from 5 to 7 and the second fetch from 8 to 10.
+#[test]
+fn wait_states_on_fetches_delay_everything_after_them() {
+    let mut bus = Waiting {
+        inner: RecBus::with(0x0100, &[0x3E, 0x42, 0x00]),
+        cycle: robo80_emu::Cycle::Fetch,
+        n: 2,
+    };
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    assert_eq!(cpu.step(&mut bus), 9);
+    assert_eq!(cpu.step(&mut bus), 6);
+    assert_eq!(
+        bus.inner.log,
+        [
+            acc(Kind::Fetch, 0x0100, 0x3E, 1),
+            acc(Kind::Read, 0x0101, 0x42, 7),
+            acc(Kind::Fetch, 0x0102, 0x00, 10),
+        ]
+    );
+    assert_eq!(cpu.regs.a, 0x42);
+}
