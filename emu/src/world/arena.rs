@@ -15,7 +15,7 @@ pub const PAPER_SEMI_MAJOR_MM: f64 = 900.0;
 pub const PAPER_SEMI_MINOR_MM: f64 = 650.0;
 
 /// The outline of an arena's wall.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ArenaShape {
     /// Axis-aligned ellipse with semi-axes along x and y.
     Ellipse { centre: DVec2, semi_x_mm: f64, semi_y_mm: f64 },
@@ -26,7 +26,7 @@ pub enum ArenaShape {
 }
 
 /// An arena: a wall outline and its height.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Arena {
     pub shape: ArenaShape,
     pub wall_height_mm: f64,

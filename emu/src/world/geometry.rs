@@ -171,7 +171,7 @@ pub fn ellipse_perimeter_mm(a_mm: f64, b_mm: f64) -> f64 {
 }
 
 /// An oriented rectangle: centre, unit axis `u` (along `half_mm.x`) and half extents.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Obb {
     pub centre: DVec2,
     pub axis: DVec2,

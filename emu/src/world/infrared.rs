@@ -29,7 +29,7 @@ use glam::DVec3;
 use super::kinematics::Pose;
 
 /// Parameters of the infrared link.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IrParams {
     pub led_count: usize,
     pub led_half_power_full_angle_deg: f64,
@@ -65,7 +65,7 @@ impl Default for IrParams {
 }
 
 /// One direction of a link, evaluated.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IrLink {
     /// Straight-line (3-D) distance between LED ring and photodiodes (mm).
     pub distance_mm: f64,

@@ -28,7 +28,7 @@ use glam::DVec2;
 use super::geometry::Obb;
 
 /// A robot's pose in the world: rear-axle centre (mm) and heading (radians, CCW from +x).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Pose {
     pub x_mm: f64,
     pub y_mm: f64,
@@ -70,7 +70,7 @@ impl Pose {
 }
 
 /// Wheel surface speeds (mm/s), positive forward. They come from the motor models.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct WheelSpeeds {
     pub left_mm_s: f64,
     pub right_mm_s: f64,
@@ -83,7 +83,7 @@ impl WheelSpeeds {
 }
 
 /// The drive train and footprint of a robot.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Chassis {
     /// Distance between the two drive wheels' contact points (mm).
     pub wheel_base_mm: f64,

@@ -26,7 +26,7 @@ use rand_core::RngCore;
 pub const PAPER_PACKET_BITS: u32 = 230;
 
 /// The state and parameters of one link's loss process.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GilbertElliott {
     /// Probability per bit period of Good -> Bad.
     pub p_good_to_bad: f64,

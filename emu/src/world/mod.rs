@@ -56,7 +56,7 @@ pub const MAX_SUBSTEP_TRAVEL_MM: f64 = 2.0;
 const CONTACT_BISECTIONS: u32 = 12;
 
 /// A robot's body in the world.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Body {
     pub pose: Pose,
     pub chassis: Chassis,
@@ -77,7 +77,9 @@ impl Body {
 }
 
 /// What a ray or a robot met.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub enum Target {
     Wall(usize),
     Obstacle(usize),
@@ -94,7 +96,7 @@ pub struct StepOutcome {
 }
 
 /// Arenas, obstacles and robots.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct World {
     pub arenas: Vec<Arena>,
     pub obstacles: Vec<Obstacle>,

@@ -5,7 +5,7 @@ use glam::DVec2;
 use super::geometry::{self, Hit, Obb};
 
 /// A static obstacle and its height (mm); heights matter for the infrared line of sight.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Obstacle {
     /// A box: centre, full size along its own axes, rotation (radians, counter-clockwise).
     Box { centre: DVec2, size_mm: DVec2, angle_rad: f64, height_mm: f64 },

@@ -26,14 +26,14 @@ use super::Target;
 
 /// One echo: one-way range (mm) and amplitude relative to a perfect mirror 0.5 m away on
 /// the beam axis without absorption.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Echo {
     pub range_mm: f64,
     pub amplitude: f64,
 }
 
 /// A transducer pair's place on the robot (body frame, see [`super::kinematics`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Transducer {
     pub position_mm: DVec2,
     /// Axis relative to the robot's heading (radians, CCW).
@@ -69,7 +69,7 @@ impl Transducer {
 }
 
 /// Parameters of the echo model.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SonarParams {
     pub rays: usize,
     /// Air absorption (dB/m of path), about 1.3 at 40 kHz.
