@@ -25,7 +25,8 @@
 //!
 //! [[robot]]
 //! kind = "learning"      # "learning" | "dwarf"
-//! rom = "builtin:learner" # "builtin:<name>" or a file path (relative to this file)
+//! rom = "builtin:learner" # "builtin:<name>" (see `firmware`) or a file path (relative
+//!                        # to this file); default "builtin:learner", Dwarfs "builtin:paper"
 //! mode = 0               # mode switches, 0 to 15 (optional, 0)
 //! x_mm = -1000.0         # rear-axle centre, world coordinates
 //! y_mm = 0.0
@@ -51,6 +52,7 @@ use glam::DVec2;
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::firmware::{self, BuiltinKind};
 use crate::world::geometry::polygon_self_intersects;
 use crate::world::loss::PAPER_PACKET_BITS;
 use crate::world::{Arena, ArenaShape, Chassis, GilbertElliott, Obstacle, Pose, World};
@@ -101,7 +103,7 @@ impl RobotKind {
 /// Where a robot's program comes from.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 pub enum RomSource {
-    /// `builtin:<name>`: shipped with robo80 (names are resolved by the simulation).
+    /// `builtin:<name>`: shipped with robo80 ([`crate::firmware::builtin`]; checked on load).
     Builtin(String),
     /// A file; relative paths are resolved against the scenario file's folder on load.
     File(PathBuf),
@@ -495,13 +497,37 @@ impl Locator<'_> {
             None => RomSource::Builtin(
                 match kind {
                     RobotKind::Learning => "learner",
-                    RobotKind::Dwarf => "dwarf",
+                    RobotKind::Dwarf => "paper",
                 }
                 .to_string(),
             ),
             Some(s) => match s.get_ref().strip_prefix("builtin:") {
                 Some("") => return Err(self.at(s.span(), "expected a name after \"builtin:\"")),
-                Some(name) => RomSource::Builtin(name.to_string()),
+                Some(name) => {
+                    let want = match kind {
+                        RobotKind::Learning => BuiltinKind::Rom,
+                        RobotKind::Dwarf => BuiltinKind::Eeprom,
+                    };
+                    if firmware::builtin(name).is_none_or(|b| b.kind != want) {
+                        let names: Vec<String> = firmware::BUILTINS
+                            .iter()
+                            .filter(|b| b.kind == want)
+                            .map(|b| format!("\"builtin:{}\"", b.name))
+                            .collect();
+                        let what = match kind {
+                            RobotKind::Learning => "learning-robot ROM",
+                            RobotKind::Dwarf => "Dwarf EEPROM table",
+                        };
+                        return Err(self.at(
+                            s.span(),
+                            format!(
+                                "no builtin {what} called \"{name}\": expected {}",
+                                names.join(", ")
+                            ),
+                        ));
+                    }
+                    RomSource::Builtin(name.to_string())
+                }
                 None if s.get_ref().is_empty() => {
                     return Err(
                         self.at(s.span(), "expected \"builtin:<name>\" or a file path, found \"\"")

@@ -98,7 +98,7 @@ arena = 1
     assert_eq!(s.obstacles.len(), 2);
     assert_eq!(s.robots[0].mode, 5);
     assert_eq!(s.robots[0].ir_channel, None);
-    assert_eq!(s.robots[0].rom, RomSource::Builtin("dwarf".into()));
+    assert_eq!(s.robots[0].rom, RomSource::Builtin("paper".into()));
     assert_eq!(s.robots[1].rom, RomSource::File("roms/avoid.bin".into()));
 }
 
@@ -277,4 +277,15 @@ fn infrared_table_calibrates_the_loss_process() {
     let text = format!("{HEAD}\n[infrared]\npacket_loss = 1.5\n");
     let e = err(&text);
     assert_eq!((e.line, e.column), where_is(&text, "1.5"), "{e}");
+}
+
+#[test]
+fn unknown_builtin_lists_the_builtins_of_that_kind() {
+    let text =
+        format!("{HEAD}{}", ROBOT.replace("arena = 0", "arena = 0\nrom = \"builtin:paper\""));
+    let e = err(&text);
+    // "paper" is a Dwarf table, not a ROM.
+    assert_eq!((e.line, e.column), where_is(&text, "\"builtin:paper\""), "{e}");
+    assert!(e.message.contains("\"builtin:learner\""), "{e}");
+    assert!(!e.message.contains("expected \"builtin:paper\""), "{e}");
 }
