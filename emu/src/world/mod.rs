@@ -22,6 +22,36 @@
 //! assert_eq!(world.robots[r].collisions, 1);
 //! ```
 //!
+//! What a simulation does each tick, on the paper's scenario:
+//!
+//! ```
+//! use rand_core::SeedableRng;
+//! use robo80_emu::scenario::Scenario;
+//! use robo80_emu::world::{IrParams, SonarParams, Transducer, WheelSpeeds};
+//!
+//! let scenario = Scenario::paper();
+//! let mut world = scenario.world(); // robot i of the scenario is robot i of the world
+//! // Kinematics: wheel speeds (mm/s) from the motor models, fixed step.
+//! world.step(&[WheelSpeeds::new(500.0, 500.0), WheelSpeeds::new(300.0, 400.0)], 0.001);
+//! // Sonar: the echo profile for robot 0's forward set, nearest first.
+//! let mut echoes = Vec::new();
+//! world.echo_profile(0, &Transducer::learning_robot()[0], &SonarParams::default(), &mut echoes);
+//! assert!((echoes[0].range_mm - 799.5).abs() < 0.1); // wall 900 mm out, nose 100.5 mm
+//! // Infrared: robot 0 to robot 1, the geometry's bit error probability...
+//! let link = world.ir_link(0, 1, &IrParams::default());
+//! assert!(link.clear && link.bit_error_probability < 1e-30);
+//! // ...and the link's bursty loss process, one step per bit period (1/1200 s).
+//! let mut loss = scenario.ir_loss;
+//! let mut rng = rand_pcg::Pcg64::seed_from_u64(scenario.seed);
+//! let bit_corrupted: bool = loss.step(&mut rng, link.bit_error_probability);
+//! # let _ = bit_corrupted;
+//! ```
+//!
+//! Contacts: a robot whose step would overlap a wall, an obstacle or another robot stops at
+//! the contact (found by bisection inside a sub-step of at most [`MAX_SUBSTEP_TRAVEL_MM`]) and
+//! keeps its heading; it does not slide or bounce. Pushing on is one collision; backing off
+//! and hitting again is another. Only the robot that moves into something counts it.
+//!
 //! - [`geometry`]: exact ray, segment, circle, ellipse and rectangle maths.
 //! - [`arena`], [`obstacle`]: what stands in the world.
 //! - [`kinematics`]: poses, wheel speeds, the chassis and exact arc integration.
@@ -37,7 +67,7 @@ pub mod loss;
 pub mod obstacle;
 pub mod sonar;
 
-use glam::DVec2;
+pub use glam::DVec2;
 
 pub use arena::{Arena, ArenaShape};
 pub use geometry::{Hit, Obb};
