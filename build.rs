@@ -8,7 +8,9 @@ use std::fmt::Write;
 use std::path::PathBuf;
 
 fn main() {
-    let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let root = PathBuf::from(
+        std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"),
+    );
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=asm-learner");
     let src = root.join("asm-learner").join("boot.asm");
@@ -23,7 +25,11 @@ fn main() {
         }
     };
     if asm.rom.origin != 0 && !asm.rom.image.is_empty() {
-        eprintln!("{}: the boot image must start at 0000h, found {:04X}h", src.display(), asm.rom.origin);
+        eprintln!(
+            "{}: the boot image must start at 0000h, found {:04X}h",
+            src.display(),
+            asm.rom.origin
+        );
         std::process::exit(1);
     }
     let mut syms = String::from("&[\n");

@@ -50,7 +50,8 @@ fn three_errors_give_three_located_diagnostics_and_no_output() {
 fn outputs_padding_listing_symbols_and_disasm_round_trip() {
     let d = scratch("ok");
     let src = d.join("prog.asm");
-    std::fs::write(&src, " org 0\nstart: ld hl,data\n call sub\n halt\nsub: ret\ndata: db 1,2,3\n").unwrap();
+    std::fs::write(&src, " org 0\nstart: ld hl,data\n call sub\n halt\nsub: ret\ndata: db 1,2,3\n")
+        .unwrap();
     let mut a = args(src.clone());
     a.listing = Some(d.join("prog.lst"));
     a.symbols = Some(d.join("prog.sym"));
@@ -68,7 +69,8 @@ fn outputs_padding_listing_symbols_and_disasm_round_trip() {
     assert!(lst.contains("0003  CD 07 00"), "{lst}");
 
     // Disassemble with labels, then assemble the result again: same bytes.
-    let dis = disasm::DisasmArgs { rom: d.join("prog.bin"), org: 0, symbols: Some(d.join("prog.sym")) };
+    let dis =
+        disasm::DisasmArgs { rom: d.join("prog.bin"), org: 0, symbols: Some(d.join("prog.sym")) };
     let (mut out, mut err) = (Vec::new(), Vec::new());
     disasm::execute(&dis, &mut out, &mut err).unwrap();
     let text = String::from_utf8(out).unwrap();

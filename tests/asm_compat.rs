@@ -11,7 +11,8 @@ fn corpus() -> PathBuf {
 }
 
 fn on_path(tool: &str) -> bool {
-    std::env::var_os("PATH").is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(tool).is_file()))
+    std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(tool).is_file()))
 }
 
 fn refs_of(text: &str) -> Vec<String> {
@@ -33,7 +34,10 @@ fn reference(tool: &str, file: &str, out: &Path) -> Result<Vec<u8>, String> {
     let o = cmd.current_dir(corpus()).output().map_err(|e| format!("{tool}: {e}"))?;
     let stderr = String::from_utf8_lossy(&o.stderr);
     if !o.status.success() || stderr.contains("error") || stderr.contains("ERROR") {
-        return Err(format!("{tool} rejected {file}:\n{stderr}{}", String::from_utf8_lossy(&o.stdout)));
+        return Err(format!(
+            "{tool} rejected {file}:\n{stderr}{}",
+            String::from_utf8_lossy(&o.stdout)
+        ));
     }
     std::fs::read(out).map_err(|e| format!("{tool} wrote no image for {file}: {e}"))
 }
@@ -71,18 +75,33 @@ fn corpus_matches_reference_assemblers_byte_for_byte() {
             match reference(tool, &name, &scratch.join(format!("{name}.{tool}.bin"))) {
                 Ok(theirs) if theirs == ours => compared += 1,
                 Ok(theirs) => {
-                    let at = theirs.iter().zip(&ours).position(|(a, b)| a != b).unwrap_or(theirs.len().min(ours.len()));
-                    failures.push(format!("{name}: robo80 and {tool} differ at offset {at:#06X} (lengths {} and {})", ours.len(), theirs.len()));
+                    let at = theirs
+                        .iter()
+                        .zip(&ours)
+                        .position(|(a, b)| a != b)
+                        .unwrap_or(theirs.len().min(ours.len()));
+                    failures.push(format!(
+                        "{name}: robo80 and {tool} differ at offset {at:#06X} (lengths {} and {})",
+                        ours.len(),
+                        theirs.len()
+                    ));
                 }
                 Err(e) => failures.push(e),
             }
         }
     }
     let _ = std::fs::remove_dir_all(&scratch);
-    println!("asm compat: {compared} image comparisons identical over {} corpus files", files.len());
+    println!(
+        "asm compat: {compared} image comparisons identical over {} corpus files",
+        files.len()
+    );
     if !skipped.is_empty() {
         println!("asm compat: SKIPPED (reference not on PATH): {}", skipped.join(", "));
-        assert!(!require, "ROBO80_REQUIRE_DATA=1 but references are missing: {}", skipped.join(", "));
+        assert!(
+            !require,
+            "ROBO80_REQUIRE_DATA=1 but references are missing: {}",
+            skipped.join(", ")
+        );
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

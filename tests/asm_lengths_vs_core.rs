@@ -12,7 +12,15 @@ fn all_forms() -> Vec<Vec<u8>> {
     let tail = [0x85, 0x34, 0x12, 0x99];
     let mut v = Vec::new();
     for op in 0..=255u8 {
-        for head in [vec![op], vec![0xCB, op], vec![0xED, op], vec![0xDD, op], vec![0xFD, op], vec![0xDD, 0xCB, 0x05, op], vec![0xFD, 0xCB, 0xFB, op]] {
+        for head in [
+            vec![op],
+            vec![0xCB, op],
+            vec![0xED, op],
+            vec![0xDD, op],
+            vec![0xFD, op],
+            vec![0xDD, 0xCB, 0x05, op],
+            vec![0xFD, 0xCB, 0xFB, op],
+        ] {
             let mut b = head;
             b.extend_from_slice(&tail);
             v.push(b);
@@ -71,7 +79,11 @@ fn lengths_agree_with_the_core() {
         let setups = [(0x00, 0x0100), (0xFF, 0x0100), (0x00, 0x0001), (0xFF, 0x0001)];
         let ok = setups.iter().any(|&(f, bc)| pc_after(&bytes, f, bc) == want);
         if !ok {
-            bad.push(format!("{text} ({:02X?}): length {len}, core went to {:04X}", &bytes[..len], pc_after(&bytes, 0, 0x0100)));
+            bad.push(format!(
+                "{text} ({:02X?}): length {len}, core went to {:04X}",
+                &bytes[..len],
+                pc_after(&bytes, 0, 0x0100)
+            ));
         }
         checked += 1;
     }

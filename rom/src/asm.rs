@@ -4,7 +4,9 @@
 use crate::diag::{Diagnostic, Diagnostics, Severity, SourceFile};
 use crate::encode::{encode, is_mnemonic, Consts, Piece};
 use crate::expr::{eval, ident, offset_in, parse_full_expr, EvalError, Expr, PError, Scope, Span};
-use crate::syntax::{is_reserved, parse_operand, split_line, split_operands, strip_comment, Op, Operand};
+use crate::syntax::{
+    is_reserved, parse_operand, split_line, split_operands, strip_comment, Op, Operand,
+};
 use crate::{ListingLine, Rom, Symbol, SymbolKind};
 use std::collections::BTreeMap;
 use std::rc::Rc;
@@ -65,9 +67,9 @@ impl Loader for MemLoader {
 }
 
 const DIRECTIVES: &[&str] = &[
-    "=", "ALIGN", "ASSERT", "BLOCK", "BYTE", "DB", "DEFB", "DEFL", "DEFM", "DEFS", "DEFW", "DS", "DW", "ELSE",
-    "END", "ENDIF", "ENDM", "ENDMACRO", "EQU", "IF", "IFDEF", "IFNDEF", "INCBIN", "INCLUDE", "MACRO",
-    "ORG", "WORD",
+    "=", "ALIGN", "ASSERT", "BLOCK", "BYTE", "DB", "DEFB", "DEFL", "DEFM", "DEFS", "DEFW", "DS",
+    "DW", "ELSE", "END", "ENDIF", "ENDM", "ENDMACRO", "EQU", "IF", "IFDEF", "IFNDEF", "INCBIN",
+    "INCLUDE", "MACRO", "ORG", "WORD",
 ];
 
 fn is_directive(w: &str) -> bool {
@@ -85,8 +87,15 @@ struct Line {
     file_span: Span,
     /// `text` is the file text (spans map exactly); otherwise spans map to the whole line.
     exact: bool,
-    /// "in expansion of macro ..." notes.
-    context: Option<Rc<Vec<String>>>,
+    /// Where the macro expansion this line came from was invoked (innermost first).
+    context: Option<Rc<Origin>>,
+}
+
+/// One macro invocation in a chain of expansions.
+#[derive(Debug)]
+struct Origin {
+    note: String,
+    parent: Option<Rc<Origin>>,
 }
 
 #[derive(Debug)]
@@ -111,7 +120,14 @@ impl Ctx<'_> {
         for (n, raw) in text.split('\n').enumerate() {
             let end = start + raw.len();
             let body = raw.strip_suffix('\r').unwrap_or(raw);
-            out.push(Line { file, line_no: n + 1, text: body.to_string(), file_span: start..start + body.len(), exact: true, context: None });
+            out.push(Line {
+                file,
+                line_no: n + 1,
+                text: body.to_string(),
+                file_span: start..start + body.len(),
+                exact: true,
+                context: None,
+            });
             start = end + 1;
         }
         out
@@ -126,7 +142,10 @@ impl Ctx<'_> {
             return Err(format!("file is larger than {} bytes", self.limits.max_file_bytes));
         }
         let id = self.files.len();
-        self.files.push(SourceFile { name: path.to_string(), text: String::from_utf8_lossy(&bytes).into_owned() });
+        self.files.push(SourceFile {
+            name: path.to_string(),
+            text: String::from_utf8_lossy(&bytes).into_owned(),
+        });
         self.by_path.insert(path.to_string(), id);
         Ok(id)
     }
@@ -167,6 +186,8 @@ struct Pass<'c, 'l> {
     expansions: u64,
     lines_left: u64,
     ended: bool,
+    /// The line budget ran out: more passes would only repeat that.
+    exhausted: bool,
 }
 
 struct View<'a> {
@@ -225,6 +246,7 @@ impl<'c, 'l> Pass<'c, 'l> {
             expansions: 0,
             lines_left,
             ended: false,
+            exhausted: false,
         }
     }
 
@@ -237,15 +259,31 @@ impl<'c, 'l> Pass<'c, 'l> {
             self.dropped_diags += 1;
             return;
         }
-        let span = if line.exact { line.file_span.start + span.start..line.file_span.start + span.end } else { line.file_span.clone() };
+        let span = if line.exact {
+            line.file_span.start + span.start..line.file_span.start + span.end
+        } else {
+            line.file_span.clone()
+        };
         let mut notes = Vec::new();
         if !line.exact {
             notes.push(format!("in the expanded line: {}", line.text.trim()));
         }
-        if let Some(c) = &line.context {
-            notes.extend(c.iter().cloned());
+        let mut origin = line.context.as_deref();
+        while let Some(o) = origin {
+            if notes.len() >= 8 {
+                notes.push("... (more expansions)".into());
+                break;
+            }
+            notes.push(o.note.clone());
+            origin = o.parent.as_deref();
         }
-        self.diags.push(Diagnostic { severity: sev, file: line.file, span, message: msg.into(), notes });
+        self.diags.push(Diagnostic {
+            severity: sev,
+            file: line.file,
+            span,
+            message: msg.into(),
+            notes,
+        });
     }
 
     fn error(&mut self, line: &Line, span: Span, msg: impl Into<String>) {
@@ -280,7 +318,11 @@ impl<'c, 'l> Pass<'c, 'l> {
 
     fn check_range(&mut self, line: &Line, span: Span, v: i64, lo: i64, hi: i64, what: &str) {
         if self.final_ && !(lo..=hi).contains(&v) {
-            self.error(line, span, format!("value {v} is out of range for {what}; expected {lo}..{hi}"));
+            self.error(
+                line,
+                span,
+                format!("value {v} is out of range for {what}; expected {lo}..{hi}"),
+            );
         }
     }
 
@@ -367,6 +409,7 @@ impl<'c, 'l> Pass<'c, 'l> {
             if self.lines_left == 0 {
                 self.error(line, 0..line.text.len(), format!("more than {} lines in one pass (runaway macro expansion?); expected a smaller program", self.ctx.limits.lines_per_pass));
                 self.ended = true;
+                self.exhausted = true;
                 break;
             }
             self.lines_left -= 1;
@@ -374,7 +417,11 @@ impl<'c, 'l> Pass<'c, 'l> {
             let text = strip_comment(&line.text);
             let parts = {
                 let macros = &self.macros;
-                let is_op = |w: &str| is_mnemonic(w) || is_directive(w) || macros.contains_key(&w.to_ascii_lowercase());
+                let is_op = |w: &str| {
+                    is_mnemonic(w)
+                        || is_directive(w)
+                        || macros.contains_key(&w.to_ascii_lowercase())
+                };
                 split_line(text, &is_op)
             };
             let parts = match parts {
@@ -388,12 +435,23 @@ impl<'c, 'l> Pass<'c, 'l> {
                 }
             };
             let op_up = parts.op.map(|o| o.to_ascii_uppercase()).unwrap_or_default();
-            let args_span = offset_in(&line.text, parts.args)..offset_in(&line.text, parts.args) + parts.args.len();
+            let args_span = offset_in(&line.text, parts.args)
+                ..offset_in(&line.text, parts.args) + parts.args.len();
             // Conditionals are followed even in inactive regions.
             match op_up.as_str() {
                 "IF" | "IFDEF" | "IFNDEF" => {
-                    let val = if active { self.condition(line, &op_up, parts.args, args_span.clone()) } else { false };
-                    conds.push(Cond { active: active && val, taken: val, seen_else: false, parent: active, at: line.clone() });
+                    let val = if active {
+                        self.condition(line, &op_up, parts.args, args_span.clone())
+                    } else {
+                        false
+                    };
+                    conds.push(Cond {
+                        active: active && val,
+                        taken: val,
+                        seen_else: false,
+                        parent: active,
+                        at: line.clone(),
+                    });
                     if active {
                         self.list(line, None, Vec::new());
                     }
@@ -406,14 +464,26 @@ impl<'c, 'l> Pass<'c, 'l> {
                             c.active = c.parent && !c.taken;
                             c.taken = true;
                         }
-                        Some(_) => self.error(line, 0..line.text.len(), "a second ELSE for the same IF; expected ENDIF"),
-                        None => self.error(line, 0..line.text.len(), "ELSE without IF; expected an IF before it"),
+                        Some(_) => self.error(
+                            line,
+                            0..line.text.len(),
+                            "a second ELSE for the same IF; expected ENDIF",
+                        ),
+                        None => self.error(
+                            line,
+                            0..line.text.len(),
+                            "ELSE without IF; expected an IF before it",
+                        ),
                     }
                     continue;
                 }
                 "ENDIF" => {
                     if conds.pop().is_none() {
-                        self.error(line, 0..line.text.len(), "ENDIF without IF; expected an IF before it");
+                        self.error(
+                            line,
+                            0..line.text.len(),
+                            "ENDIF without IF; expected an IF before it",
+                        );
                     }
                     continue;
                 }
@@ -428,7 +498,10 @@ impl<'c, 'l> Pass<'c, 'l> {
                     Some(l) => (Some(l.to_string()), parts.args.to_string()),
                     None => {
                         let mut it = parts.args.splitn(2, [',', ' ', '\t']);
-                        (it.next().filter(|s| !s.is_empty()).map(str::to_string), it.next().unwrap_or("").to_string())
+                        (
+                            it.next().filter(|s| !s.is_empty()).map(str::to_string),
+                            it.next().unwrap_or("").to_string(),
+                        )
                     }
                 };
                 let start = i;
@@ -448,12 +521,20 @@ impl<'c, 'l> Pass<'c, 'l> {
                     }
                 }
                 if depth != 0 {
-                    self.error(line, 0..line.text.len(), "MACRO without ENDM; expected ENDM before the end of the file");
+                    self.error(
+                        line,
+                        0..line.text.len(),
+                        "MACRO without ENDM; expected ENDM before the end of the file",
+                    );
                     return;
                 }
                 let body = lines[start..i - 1].to_vec();
                 let Some(name) = name.filter(|n| ident(n).is_ok_and(|(r, _)| r.is_empty())) else {
-                    self.error(line, 0..line.text.len(), "expected a macro name: `name MACRO p1,p2` or `MACRO name p1,p2`");
+                    self.error(
+                        line,
+                        0..line.text.len(),
+                        "expected a macro name: `name MACRO p1,p2` or `MACRO name p1,p2`",
+                    );
                     continue;
                 };
                 let key = name.to_ascii_lowercase();
@@ -461,13 +542,21 @@ impl<'c, 'l> Pass<'c, 'l> {
                     self.error(line, 0..line.text.len(), format!("`{name}` is already an instruction, directive or macro; expected a new macro name"));
                     continue;
                 }
-                let params: Vec<String> = params.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect();
+                let params: Vec<String> = params
+                    .split(',')
+                    .map(|p| p.trim().to_string())
+                    .filter(|p| !p.is_empty())
+                    .collect();
                 self.macros.insert(key, Rc::new(Macro { params, body }));
                 self.list(line, None, Vec::new());
                 continue;
             }
             if op_up == "ENDM" || op_up == "ENDMACRO" {
-                self.error(line, 0..line.text.len(), "ENDM without MACRO; expected a MACRO before it");
+                self.error(
+                    line,
+                    0..line.text.len(),
+                    "ENDM without MACRO; expected a MACRO before it",
+                );
                 continue;
             }
             let line_start_pc = self.pc;
@@ -493,13 +582,26 @@ impl<'c, 'l> Pass<'c, 'l> {
                 continue;
             }
             if is_directive(op) {
-                self.directive(line, &op_up, parts.label, parts.args, args_span, op_span, inc_depth, mac_depth);
+                self.directive(
+                    line,
+                    &op_up,
+                    parts.label,
+                    parts.args,
+                    args_span,
+                    op_span,
+                    inc_depth,
+                    mac_depth,
+                );
                 continue;
             }
             self.instruction(line, op, op_span, parts.args);
         }
         for c in conds {
-            self.error(&c.at, 0..c.at.text.len(), "IF without ENDIF; expected ENDIF before the end of the file");
+            self.error(
+                &c.at,
+                0..c.at.text.len(),
+                "IF without ENDIF; expected ENDIF before the end of the file",
+            );
         }
     }
 
@@ -524,7 +626,15 @@ impl<'c, 'l> Pass<'c, 'l> {
         defined == (op == "IFDEF")
     }
 
-    fn expand(&mut self, line: &Line, name: &str, m: &Macro, args: &str, inc_depth: u32, mac_depth: u32) {
+    fn expand(
+        &mut self,
+        line: &Line,
+        name: &str,
+        m: &Macro,
+        args: &str,
+        inc_depth: u32,
+        mac_depth: u32,
+    ) {
         if mac_depth >= self.ctx.limits.macro_depth {
             self.error(line, 0..line.text.len(), format!("macros nested deeper than {} (a macro that calls itself?); expected an expansion that ends", self.ctx.limits.macro_depth));
             return;
@@ -535,14 +645,24 @@ impl<'c, 'l> Pass<'c, 'l> {
         };
         if args.len() != m.params.len() {
             let at = offset_in(&line.text, name);
-            self.error(line, at..at + name.len(), format!("macro `{name}` takes {} argument(s); expected {} but found {}", m.params.len(), m.params.len(), args.len()));
+            self.error(
+                line,
+                at..at + name.len(),
+                format!(
+                    "macro `{name}` takes {} argument(s); expected {} but found {}",
+                    m.params.len(),
+                    m.params.len(),
+                    args.len()
+                ),
+            );
             return;
         }
         self.expansions += 1;
-        let mut notes = line.context.as_ref().map(|c| (**c).clone()).unwrap_or_default();
-        let here = format!("in expansion of macro `{name}` at {}:{}", self.ctx.files[line.file].name, line.line_no);
-        notes.insert(0, here);
-        let context = Some(Rc::new(notes));
+        let note = format!(
+            "in expansion of macro `{name}` at {}:{}",
+            self.ctx.files[line.file].name, line.line_no
+        );
+        let context = Some(Rc::new(Origin { note, parent: line.context.clone() }));
         let mut body = Vec::with_capacity(m.body.len());
         for l in &m.body {
             let text = substitute(&l.text, &m.params, &args);
@@ -553,7 +673,10 @@ impl<'c, 'l> Pass<'c, 'l> {
             let exact = l.exact && text == l.text;
             body.push(Line { text, exact, context: context.clone(), ..l.clone() });
         }
-        let saved = std::mem::replace(&mut self.global, format!("{}@{}", name.to_ascii_lowercase(), self.expansions));
+        let saved = std::mem::replace(
+            &mut self.global,
+            format!("{}@{}", name.to_ascii_lowercase(), self.expansions),
+        );
         self.run(&body, inc_depth, mac_depth + 1);
         self.global = saved;
     }
@@ -617,7 +740,17 @@ impl<'c, 'l> Pass<'c, 'l> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn directive(&mut self, line: &Line, op: &str, label: Option<&str>, args: &str, args_span: Span, op_span: Span, inc_depth: u32, mac_depth: u32) {
+    fn directive(
+        &mut self,
+        line: &Line,
+        op: &str,
+        label: Option<&str>,
+        args: &str,
+        args_span: Span,
+        op_span: Span,
+        inc_depth: u32,
+        mac_depth: u32,
+    ) {
         let start = self.pc;
         match op {
             "ORG" => {
@@ -630,7 +763,11 @@ impl<'c, 'l> Pass<'c, 'l> {
                         if (0..=0xFFFF).contains(&v) {
                             self.pc = v;
                         } else {
-                            self.error(line, o.span.clone(), format!("ORG {v} is outside the address space; expected 0..65535"));
+                            self.error(
+                                line,
+                                o.span.clone(),
+                                format!("ORG {v} is outside the address space; expected 0..65535"),
+                            );
                         }
                     }
                 }
@@ -639,7 +776,11 @@ impl<'c, 'l> Pass<'c, 'l> {
             }
             "EQU" | "=" | "DEFL" => {
                 let Some(name) = label else {
-                    return self.error(line, op_span, format!("expected a symbol name before {op}"));
+                    return self.error(
+                        line,
+                        op_span,
+                        format!("expected a symbol name before {op}"),
+                    );
                 };
                 let span = offset_in(&line.text, name)..offset_in(&line.text, name) + name.len();
                 match parse_full_expr(&line.text, args) {
@@ -657,7 +798,11 @@ impl<'c, 'l> Pass<'c, 'l> {
                 let word = matches!(op, "DW" | "DEFW" | "WORD");
                 let Some(ops) = self.operands(line, args) else { return };
                 if ops.is_empty() {
-                    return self.error(line, op_span, format!("expected at least one value after {op}"));
+                    return self.error(
+                        line,
+                        op_span,
+                        format!("expected at least one value after {op}"),
+                    );
                 }
                 let mut out = Vec::new();
                 for o in &ops {
@@ -665,7 +810,13 @@ impl<'c, 'l> Pass<'c, 'l> {
                         out.extend_from_slice(s);
                         continue;
                     }
-                    let Some(e) = self.expr_of(line, o, if word { "a 16-bit value" } else { "a byte value or a string" }) else { continue };
+                    let Some(e) = self.expr_of(
+                        line,
+                        o,
+                        if word { "a 16-bit value" } else { "a byte value or a string" },
+                    ) else {
+                        continue;
+                    };
                     let v = self.value(line, &e).unwrap_or(0);
                     if word {
                         self.check_range(line, o.span.clone(), v, -32768, 65535, "a word");
@@ -696,7 +847,11 @@ impl<'c, 'l> Pass<'c, 'l> {
                 };
                 let n = if op == "ALIGN" {
                     if !(1..=0x10000).contains(&count) {
-                        return self.error(line, ops[0].span.clone(), format!("ALIGN {count}: expected an alignment 1..65536"));
+                        return self.error(
+                            line,
+                            ops[0].span.clone(),
+                            format!("ALIGN {count}: expected an alignment 1..65536"),
+                        );
                     }
                     (count - self.pc.rem_euclid(count)) % count
                 } else {
@@ -721,7 +876,11 @@ impl<'c, 'l> Pass<'c, 'l> {
                         Some(Operand::Str(s)) => String::from_utf8_lossy(s).into_owned(),
                         _ => args.to_string(),
                     };
-                    self.error(line, first.span.clone(), format!("assertion failed: {msg}; expected a non-zero condition"));
+                    self.error(
+                        line,
+                        first.span.clone(),
+                        format!("assertion failed: {msg}; expected a non-zero condition"),
+                    );
                 }
                 self.list(line, None, Vec::new());
             }
@@ -748,7 +907,11 @@ impl<'c, 'l> Pass<'c, 'l> {
                         let lines = self.ctx.lines_of(id);
                         self.run(&lines, inc_depth + 1, mac_depth);
                     }
-                    Err(e) => self.error(line, args_span, format!("cannot read `{path}`: {e}; expected a readable file")),
+                    Err(e) => self.error(
+                        line,
+                        args_span,
+                        format!("cannot read `{path}`: {e}; expected a readable file"),
+                    ),
                 }
             }
             "END" => {
@@ -823,7 +986,14 @@ impl<'c, 'l> Pass<'c, 'l> {
                     let v = match d {
                         Some(e) => {
                             let v = self.value(line, e).unwrap_or(0);
-                            self.check_range(line, e.span.clone(), v, -128, 127, "an index displacement");
+                            self.check_range(
+                                line,
+                                e.span.clone(),
+                                v,
+                                -128,
+                                127,
+                                "an index displacement",
+                            );
                             v
                         }
                         None => 0,
@@ -914,12 +1084,21 @@ pub fn assemble_file(path: &std::path::Path) -> Result<crate::Assembly, crate::A
 }
 
 /// Assemble `text` (named `name` in diagnostics); includes come from `loader`.
-pub fn assemble_source(name: &str, text: &str, loader: &dyn Loader) -> Result<crate::Assembly, crate::AsmError> {
+pub fn assemble_source(
+    name: &str,
+    text: &str,
+    loader: &dyn Loader,
+) -> Result<crate::Assembly, crate::AsmError> {
     assemble_with(name, Some(text), loader, Limits::default())
 }
 
 /// Assemble with explicit limits. With `text` `None` the main file is read through `loader`.
-pub fn assemble_with(name: &str, text: Option<&str>, loader: &dyn Loader, limits: Limits) -> Result<crate::Assembly, crate::AsmError> {
+pub fn assemble_with(
+    name: &str,
+    text: Option<&str>,
+    loader: &dyn Loader,
+    limits: Limits,
+) -> Result<crate::Assembly, crate::AsmError> {
     let mut ctx = Ctx { files: Vec::new(), by_path: BTreeMap::new(), loader, limits };
     let main = match text {
         Some(t) => {
@@ -945,14 +1124,15 @@ pub fn assemble_with(name: &str, text: Option<&str>, loader: &dyn Loader, limits
         let final_ = pass_no > ctx.limits.max_passes;
         let mut pass = Pass::new(&mut ctx, &prev, final_);
         pass.run(&lines, 0, 0);
-        let (syms, changed, unresolved) = (std::mem::take(&mut pass.syms), pass.changed, pass.unresolved);
+        let (syms, changed, unresolved, exhausted) =
+            (std::mem::take(&mut pass.syms), pass.changed, pass.unresolved, pass.exhausted);
         if final_ {
             return finish(pass, syms);
         }
         drop(pass);
         let settled = !changed && !unresolved && syms.len() == prev.len();
         prev = syms;
-        if settled || pass_no == ctx.limits.max_passes {
+        if settled || exhausted || pass_no == ctx.limits.max_passes {
             // One more pass, with every value known, that reports and emits.
             let lines = ctx.lines_of(main);
             let mut pass = Pass::new(&mut ctx, &prev, true);
@@ -963,7 +1143,10 @@ pub fn assemble_with(name: &str, text: Option<&str>, loader: &dyn Loader, limits
     }
 }
 
-fn finish(pass: Pass<'_, '_>, syms: BTreeMap<String, SymDef>) -> Result<crate::Assembly, crate::AsmError> {
+fn finish(
+    pass: Pass<'_, '_>,
+    syms: BTreeMap<String, SymDef>,
+) -> Result<crate::Assembly, crate::AsmError> {
     let mut items = pass.diags;
     if pass.dropped_diags > 0 {
         if let Some(last) = items.last_mut() {
@@ -980,6 +1163,10 @@ fn finish(pass: Pass<'_, '_>, syms: BTreeMap<String, SymDef>) -> Result<crate::A
         (Some(lo), Some(hi)) => (lo as u16, pass.mem[lo..=hi].to_vec()),
         _ => (0, Vec::new()),
     };
-    let symbols = syms.into_iter().map(|(name, d)| Symbol { name, value: d.value, kind: d.kind }).collect();
-    Ok(crate::Assembly { rom: Rom { origin, image, symbols, listing: pass.listing }, warnings: diagnostics })
+    let symbols =
+        syms.into_iter().map(|(name, d)| Symbol { name, value: d.value, kind: d.kind }).collect();
+    Ok(crate::Assembly {
+        rom: Rom { origin, image, symbols, listing: pass.listing },
+        warnings: diagnostics,
+    })
 }

@@ -77,7 +77,10 @@ impl Diagnostics {
                 .with_notes(d.notes.clone());
             if term::emit(&mut out, &config, &files, &cd).is_err() {
                 let loc = self.location(d);
-                let _ = std::io::Write::write_fmt(&mut out, format_args!("error: {loc}: {}\n", d.message));
+                let _ = std::io::Write::write_fmt(
+                    &mut out,
+                    format_args!("error: {loc}: {}\n", d.message),
+                );
             }
         }
         String::from_utf8_lossy(&out.into_inner()).into_owned()

@@ -262,9 +262,16 @@ impl Dec<'_> {
                 3 => Some("IM 2".into()),
                 _ => None,
             },
-            (1, 7) => ["LD I,A", "LD R,A", "LD A,I", "LD A,R", "RRD", "RLD"].get(y as usize).map(|s| s.to_string()),
+            (1, 7) => ["LD I,A", "LD R,A", "LD A,I", "LD A,R", "RRD", "RLD"]
+                .get(y as usize)
+                .map(|s| s.to_string()),
             (2, 0..=3) if y >= 4 => {
-                let names = [["LDI", "CPI", "INI", "OUTI"], ["LDD", "CPD", "IND", "OUTD"], ["LDIR", "CPIR", "INIR", "OTIR"], ["LDDR", "CPDR", "INDR", "OTDR"]];
+                let names = [
+                    ["LDI", "CPI", "INI", "OUTI"],
+                    ["LDD", "CPD", "IND", "OUTD"],
+                    ["LDIR", "CPIR", "INIR", "OTIR"],
+                    ["LDDR", "CPDR", "INDR", "OTDR"],
+                ];
                 Some(names[(y - 4) as usize][z as usize].into())
             }
             _ => None,

@@ -45,11 +45,11 @@ pub struct EncError {
 /// Instruction mnemonics (upper case) the assembler knows.
 pub const MNEMONICS: &[&str] = &[
     "ADC", "ADD", "AND", "BIT", "CALL", "CCF", "CP", "CPD", "CPDR", "CPI", "CPIR", "CPL", "DAA",
-    "DEC", "DI", "DJNZ", "EI", "EX", "EXX", "HALT", "IM", "IN", "INC", "IND", "INDR", "INI", "INIR",
-    "JP", "JR", "LD", "LDD", "LDDR", "LDI", "LDIR", "NEG", "NOP", "OR", "OTDR", "OTIR", "OUT",
-    "OUTD", "OUTI", "POP", "PUSH", "RES", "RET", "RETI", "RETN", "RL", "RLA", "RLC", "RLCA", "RLD",
-    "RR", "RRA", "RRC", "RRCA", "RRD", "RST", "SBC", "SCF", "SET", "SLA", "SLI", "SLL", "SRA",
-    "SRL", "SUB", "XOR",
+    "DEC", "DI", "DJNZ", "EI", "EX", "EXX", "HALT", "IM", "IN", "INC", "IND", "INDR", "INI",
+    "INIR", "JP", "JR", "LD", "LDD", "LDDR", "LDI", "LDIR", "NEG", "NOP", "OR", "OTDR", "OTIR",
+    "OUT", "OUTD", "OUTI", "POP", "PUSH", "RES", "RET", "RETI", "RETN", "RL", "RLA", "RLC", "RLCA",
+    "RLD", "RR", "RRA", "RRC", "RRCA", "RRD", "RST", "SBC", "SCF", "SET", "SLA", "SLI", "SLL",
+    "SRA", "SRL", "SUB", "XOR",
 ];
 
 pub fn is_mnemonic(w: &str) -> bool {
@@ -151,7 +151,12 @@ fn loc(op: &Operand) -> Option<Loc> {
             _ => None,
         },
         Operand::Ind(R16::Hl) => plain(6, true),
-        Operand::Idx(iy, d) => Some(Loc { code: 6, prefix: Some(if *iy { 0xFD } else { 0xDD }), disp: Some(d.clone()), hl: false }),
+        Operand::Idx(iy, d) => Some(Loc {
+            code: 6,
+            prefix: Some(if *iy { 0xFD } else { 0xDD }),
+            disp: Some(d.clone()),
+            hl: false,
+        }),
         _ => None,
     }
 }
@@ -237,7 +242,10 @@ impl Enc<'_> {
             (Some(a), Some(b)) => a.span.start..b.span.end,
             _ => self.mn_span.clone(),
         };
-        EncError { span, msg: format!("invalid operands for {}; expected {}", self.mn, forms(self.mn)) }
+        EncError {
+            span,
+            msg: format!("invalid operands for {}; expected {}", self.mn, forms(self.mn)),
+        }
     }
 
     /// An immediate. `(expr)` is accepted with a warning where no memory form exists.
@@ -245,7 +253,11 @@ impl Enc<'_> {
         match &op.kind {
             Operand::Imm { expr, .. } => Some(expr.clone()),
             Operand::Mem(e) => {
-                self.warnings.push((op.span.clone(), "parentheses read as an expression: this instruction has no memory form here".into()));
+                self.warnings.push((
+                    op.span.clone(),
+                    "parentheses read as an expression: this instruction has no memory form here"
+                        .into(),
+                ));
                 Some(e.clone())
             }
             _ => None,
@@ -271,11 +283,19 @@ impl Enc<'_> {
     fn bit_number(&self, op: &Op) -> Result<(u8, Expr), EncError> {
         let e = match &op.kind {
             Operand::Imm { expr, .. } => expr.clone(),
-            _ => return Err(EncError { span: op.span.clone(), msg: "expected a bit number 0..7".into() }),
+            _ => {
+                return Err(EncError {
+                    span: op.span.clone(),
+                    msg: "expected a bit number 0..7".into(),
+                })
+            }
         };
         let v = self.konst(&e);
         if !(0..=7).contains(&v) {
-            return Err(EncError { span: op.span.clone(), msg: format!("expected a bit number 0..7, found {v}") });
+            return Err(EncError {
+                span: op.span.clone(),
+                msg: format!("expected a bit number 0..7, found {v}"),
+            });
         }
         Ok((v as u8, e))
     }
@@ -298,7 +318,10 @@ impl Enc<'_> {
                             return Ok(loc_op(l, 0x04 | c << 3 | dec as u8));
                         }
                         if let Some((p, pre)) = pair(x, false) {
-                            return Ok(with_prefix(pre, bytes(&[0x03 | p << 4 | (dec as u8) << 3])));
+                            return Ok(with_prefix(
+                                pre,
+                                bytes(&[0x03 | p << 4 | (dec as u8) << 3]),
+                            ));
                         }
                         Err(self.fail())
                     }
@@ -384,7 +407,12 @@ impl Enc<'_> {
                     let e = self.imm(&self.ops[0].clone()).ok_or_else(|| self.fail())?;
                     let v = self.konst(&e);
                     if v & !0x38 != 0 {
-                        return Err(EncError { span: self.ops[0].span.clone(), msg: format!("expected a restart address 0, 8, 10h, ..., 38h, found {v}") });
+                        return Err(EncError {
+                            span: self.ops[0].span.clone(),
+                            msg: format!(
+                                "expected a restart address 0, 8, 10h, ..., 38h, found {v}"
+                            ),
+                        });
                     }
                     Ok(vec![Piece::Byte(0xC7 | v as u8), Piece::Check(e)])
                 }
@@ -397,7 +425,12 @@ impl Enc<'_> {
                         0 => 0x46,
                         1 => 0x56,
                         2 => 0x5E,
-                        v => return Err(EncError { span: self.ops[0].span.clone(), msg: format!("expected interrupt mode 0, 1 or 2, found {v}") }),
+                        v => {
+                            return Err(EncError {
+                                span: self.ops[0].span.clone(),
+                                msg: format!("expected interrupt mode 0, 1 or 2, found {v}"),
+                            })
+                        }
                     };
                     Ok(vec![Piece::Byte(0xED), Piece::Byte(op), Piece::Check(e)])
                 }
@@ -426,7 +459,9 @@ impl Enc<'_> {
                     let c = plain_reg(r).ok_or_else(|| self.fail())?;
                     Ok(bytes(&[0xED, 0x40 | c << 3]))
                 }
-                [Operand::R8(R8::A), Operand::Mem(e)] => Ok(vec![Piece::Byte(0xDB), Piece::Port(e.clone())]),
+                [Operand::R8(R8::A), Operand::Mem(e)] => {
+                    Ok(vec![Piece::Byte(0xDB), Piece::Port(e.clone())])
+                }
                 [Operand::R8(R8::A), _] => {
                     self.imm_strict(&self.ops[1].clone())?;
                     Err(self.fail())
@@ -436,7 +471,10 @@ impl Enc<'_> {
             "OUT" => match o.as_slice() {
                 [Operand::IndC, Operand::Imm { expr, .. }] => {
                     if self.consts.value(expr).is_some_and(|v| v != 0) {
-                        return Err(EncError { span: self.ops[1].span.clone(), msg: "expected a register or 0 (`OUT (C),0`)".into() });
+                        return Err(EncError {
+                            span: self.ops[1].span.clone(),
+                            msg: "expected a register or 0 (`OUT (C),0`)".into(),
+                        });
                     }
                     Ok(vec![Piece::Byte(0xED), Piece::Byte(0x71), Piece::Check(expr.clone())])
                 }
@@ -444,14 +482,19 @@ impl Enc<'_> {
                     let c = plain_reg(r).ok_or_else(|| self.fail())?;
                     Ok(bytes(&[0xED, 0x41 | c << 3]))
                 }
-                [Operand::Mem(e), Operand::R8(R8::A)] => Ok(vec![Piece::Byte(0xD3), Piece::Port(e.clone())]),
+                [Operand::Mem(e), Operand::R8(R8::A)] => {
+                    Ok(vec![Piece::Byte(0xD3), Piece::Port(e.clone())])
+                }
                 [_, Operand::R8(R8::A)] => {
                     self.imm_strict(&self.ops[0].clone())?;
                     Err(self.fail())
                 }
                 _ => Err(self.fail()),
             },
-            _ => Err(EncError { span: self.mn_span.clone(), msg: format!("expected an instruction, directive or macro name, found `{mn}`") }),
+            _ => Err(EncError {
+                span: self.mn_span.clone(),
+                msg: format!("expected an instruction, directive or macro name, found `{mn}`"),
+            }),
         }
     }
 
@@ -463,14 +506,24 @@ impl Enc<'_> {
                 let l = loc(x).ok_or_else(|| self.fail())?;
                 match (l.prefix, l.disp) {
                     (None, _) => Ok(bytes(&[0xCB, base | l.code])),
-                    (Some(p), Some(d)) => Ok(vec![Piece::Byte(p), Piece::Byte(0xCB), Piece::Disp(d), Piece::Byte(base | 6)]),
+                    (Some(p), Some(d)) => Ok(vec![
+                        Piece::Byte(p),
+                        Piece::Byte(0xCB),
+                        Piece::Disp(d),
+                        Piece::Byte(base | 6),
+                    ]),
                     (Some(_), None) => Err(self.fail()),
                 }
             }
             [Operand::Idx(iy, d), r] if base & 0xC0 != 0x40 => {
                 let c = plain_reg(r).ok_or_else(|| self.fail())?;
                 let p = if *iy { 0xFD } else { 0xDD };
-                Ok(vec![Piece::Byte(p), Piece::Byte(0xCB), Piece::Disp(d.clone()), Piece::Byte(base | c)])
+                Ok(vec![
+                    Piece::Byte(p),
+                    Piece::Byte(0xCB),
+                    Piece::Disp(d.clone()),
+                    Piece::Byte(base | c),
+                ])
             }
             _ => Err(self.fail()),
         }
@@ -478,7 +531,10 @@ impl Enc<'_> {
 
     fn alu(&mut self, o: &[&Operand]) -> Res {
         let mn = self.mn;
-        let k = ["ADD", "ADC", "SUB", "SBC", "AND", "XOR", "OR", "CP"].iter().position(|m| *m == mn).unwrap_or(0) as u8;
+        let k = ["ADD", "ADC", "SUB", "SBC", "AND", "XOR", "OR", "CP"]
+            .iter()
+            .position(|m| *m == mn)
+            .unwrap_or(0) as u8;
         // 16-bit forms.
         if let [Operand::R16(d), s] = o {
             let (p, pre) = pair(s, false).ok_or_else(|| self.fail())?;
@@ -527,8 +583,12 @@ impl Enc<'_> {
             (Operand::R8(R8::A), Operand::Ind(R16::De)) => return Ok(bytes(&[0x1A])),
             (Operand::Ind(R16::Bc), Operand::R8(R8::A)) => return Ok(bytes(&[0x02])),
             (Operand::Ind(R16::De), Operand::R8(R8::A)) => return Ok(bytes(&[0x12])),
-            (Operand::R8(R8::A), Operand::Mem(e)) => return Ok(vec![Piece::Byte(0x3A), Piece::Imm16(e.clone())]),
-            (Operand::Mem(e), Operand::R8(R8::A)) => return Ok(vec![Piece::Byte(0x32), Piece::Imm16(e.clone())]),
+            (Operand::R8(R8::A), Operand::Mem(e)) => {
+                return Ok(vec![Piece::Byte(0x3A), Piece::Imm16(e.clone())])
+            }
+            (Operand::Mem(e), Operand::R8(R8::A)) => {
+                return Ok(vec![Piece::Byte(0x32), Piece::Imm16(e.clone())])
+            }
             (Operand::R16(R16::Sp), Operand::R16(R16::Hl)) => return Ok(bytes(&[0xF9])),
             (Operand::R16(R16::Sp), Operand::R16(R16::Ix)) => return Ok(bytes(&[0xDD, 0xF9])),
             (Operand::R16(R16::Sp), Operand::R16(R16::Iy)) => return Ok(bytes(&[0xFD, 0xF9])),
@@ -544,7 +604,11 @@ impl Enc<'_> {
             return Ok(v);
         }
         if let Some(dl) = loc(d) {
-            let n = if matches!(d, Operand::R8(R8::A)) { self.imm_strict(&sop)? } else { self.imm(&sop) };
+            let n = if matches!(d, Operand::R8(R8::A)) {
+                self.imm_strict(&sop)?
+            } else {
+                self.imm(&sop)
+            };
             let n = n.ok_or_else(|| self.fail())?;
             let c = dl.code;
             let mut v = loc_op(dl, 0x06 | c << 3);
@@ -556,7 +620,9 @@ impl Enc<'_> {
             if let Operand::Mem(e) = s {
                 return Ok(match (p, pre) {
                     (2, _) => with_prefix(pre, vec![Piece::Byte(0x2A), Piece::Imm16(e.clone())]),
-                    _ => vec![Piece::Byte(0xED), Piece::Byte(0x4B | p << 4), Piece::Imm16(e.clone())],
+                    _ => {
+                        vec![Piece::Byte(0xED), Piece::Byte(0x4B | p << 4), Piece::Imm16(e.clone())]
+                    }
                 });
             }
             let n = self.imm_strict(&sop)?.ok_or_else(|| self.fail())?;
@@ -596,7 +662,12 @@ fn combine(d: &Loc, s: &Loc) -> Option<(Option<u8>, Option<Option<Expr>>)> {
 }
 
 /// Encode one instruction. `mn` may be any case.
-pub fn encode(mn: &str, mn_span: Span, ops: &[Op], consts: &dyn Consts) -> Result<Encoded, EncError> {
+pub fn encode(
+    mn: &str,
+    mn_span: Span,
+    ops: &[Op],
+    consts: &dyn Consts,
+) -> Result<Encoded, EncError> {
     let up = mn.to_ascii_uppercase();
     let mut e = Enc { mn: &up, ops, mn_span, warnings: Vec::new(), consts };
     let pieces = e.run()?;

@@ -237,7 +237,8 @@ impl<'a> P<'a> {
             return self.char_lit(i, c);
         }
         if c == '$' {
-            let hex: IResult<&str, &str> = take_while1(|c: char| c.is_ascii_hexdigit()).parse(&i[1..]);
+            let hex: IResult<&str, &str> =
+                take_while1(|c: char| c.is_ascii_hexdigit()).parse(&i[1..]);
             if let Ok((rest, digits)) = hex {
                 if !rest.starts_with(ident_char) {
                     let v = self.radix(i, digits, 16)?;
@@ -262,12 +263,17 @@ impl<'a> P<'a> {
             return Err(self.err(i, "an expression"));
         }
         if c.is_ascii_digit() {
-            let (rest, word) = take_while(ident_char).parse(i).map_err(|_: nom::Err<nom::error::Error<&str>>| self.err(i, "a number"))?;
+            let (rest, word) = take_while(ident_char)
+                .parse(i)
+                .map_err(|_: nom::Err<nom::error::Error<&str>>| self.err(i, "a number"))?;
             let v = self.number(i, word)?;
             return Ok((rest, Expr { kind: ExprKind::Num(v), span: self.span(i, rest) }));
         }
         if let Ok((rest, name)) = ident(i) {
-            return Ok((rest, Expr { kind: ExprKind::Sym(name.to_string()), span: self.span(i, rest) }));
+            return Ok((
+                rest,
+                Expr { kind: ExprKind::Sym(name.to_string()), span: self.span(i, rest) },
+            ));
         }
         Err(self.err(i, "an expression (number, symbol, `$`, character or `(`)"))
     }
@@ -289,7 +295,8 @@ impl<'a> P<'a> {
     fn radix(&self, at: &str, digits: &str, radix: u32) -> Result<i64, PError> {
         let mut v: i64 = 0;
         for c in digits.chars() {
-            let d = c.to_digit(radix).ok_or_else(|| self.err(at, &format!("a base-{radix} digit")))?;
+            let d =
+                c.to_digit(radix).ok_or_else(|| self.err(at, &format!("a base-{radix} digit")))?;
             v = v
                 .checked_mul(radix as i64)
                 .and_then(|v| v.checked_add(d as i64))
@@ -314,9 +321,14 @@ impl<'a> P<'a> {
             (h.to_string(), 16)
         } else if let Some(h) = lower.strip_suffix('h') {
             (h.to_string(), 16)
-        } else if lower.len() > 2 && lower.starts_with("0b") && lower[2..].chars().all(|c| c == '0' || c == '1') {
+        } else if lower.len() > 2
+            && lower.starts_with("0b")
+            && lower[2..].chars().all(|c| c == '0' || c == '1')
+        {
             (lower[2..].to_string(), 2)
-        } else if let Some(b) = lower.strip_suffix('b').filter(|b| b.chars().all(|c| c == '0' || c == '1')) {
+        } else if let Some(b) =
+            lower.strip_suffix('b').filter(|b| b.chars().all(|c| c == '0' || c == '1'))
+        {
             (b.to_string(), 2)
         } else if let Some(o) = lower.strip_suffix('o').or_else(|| lower.strip_suffix('q')) {
             (o.to_string(), 8)
@@ -345,7 +357,11 @@ pub fn parse_full_expr(base: &str, i: &str) -> Result<Expr, PError> {
     let (rest, e) = parse_expr(base, i)?;
     if !rest.is_empty() {
         let len = rest.chars().next().map_or(0, |c| c.len_utf8());
-        return Err(PError { at: offset_in(base, rest), len, expected: "an operator or the end of the operand".into() });
+        return Err(PError {
+            at: offset_in(base, rest),
+            len,
+            expected: "an operator or the end of the operand".into(),
+        });
     }
     Ok(e)
 }
@@ -369,7 +385,9 @@ pub fn eval(e: &Expr, s: &dyn Scope) -> Result<i64, EvalError> {
     Ok(match &e.kind {
         ExprKind::Num(v) => *v,
         ExprKind::Here => s.here(),
-        ExprKind::Sym(n) => s.lookup(n).ok_or_else(|| EvalError::Undefined(n.clone(), e.span.clone()))?,
+        ExprKind::Sym(n) => {
+            s.lookup(n).ok_or_else(|| EvalError::Undefined(n.clone(), e.span.clone()))?
+        }
         ExprKind::Paren(x) => eval(x, s)?,
         ExprKind::Unary(op, x) => {
             let v = eval(x, s)?;

@@ -6,8 +6,8 @@
 //! assert_eq!(asm.rom.symbol("start"), Some(0));
 //! ```
 //!
-//! Syntax is Zilog's, as pasmo and z80asm read it; see `docs/assembler.md` in the repository
-//! for the directives, expression rules and output formats.
+//! Syntax is Zilog's, as pasmo and z80asm read it; `rom/README.md` describes the directives,
+//! the expression rules, the output formats and the disassembler's conventions.
 
 pub mod asm;
 pub mod diag;
@@ -106,7 +106,10 @@ pub fn assemble_str(name: &str, text: &str) -> Result<Assembly, AsmError> {
 
 impl Rom {
     pub fn symbol(&self, name: &str) -> Option<i64> {
-        self.symbols.binary_search_by(|s| s.name.as_str().cmp(name)).ok().map(|i| self.symbols[i].value)
+        self.symbols
+            .binary_search_by(|s| s.name.as_str().cmp(name))
+            .ok()
+            .map(|i| self.symbols[i].value)
     }
 
     /// The image padded with `fill` to `size` bytes (counted from `origin`).
@@ -145,11 +148,15 @@ impl Rom {
             let rest = l.bytes.get(4..).unwrap_or(&[]);
             let all_same = rest.iter().all(|&b| Some(&b) == l.bytes.first());
             if rest.len() > 16 && all_same {
-                let _ = writeln!(s, "       ....  ({} more bytes of {:02X})", rest.len(), l.bytes[0]);
+                let _ =
+                    writeln!(s, "       ....  ({} more bytes of {:02X})", rest.len(), l.bytes[0]);
                 continue;
             }
             for (k, chunk) in rest.chunks(4).enumerate() {
-                let a = l.addr.map_or_else(|| "    ".to_string(), |a| format!("{:04X}", a.wrapping_add(4 + 4 * k as u16)));
+                let a = l.addr.map_or_else(
+                    || "    ".to_string(),
+                    |a| format!("{:04X}", a.wrapping_add(4 + 4 * k as u16)),
+                );
                 let hex: Vec<String> = chunk.iter().map(|b| format!("{b:02X}")).collect();
                 let _ = writeln!(s, "       {a}  {}", hex.join(" "));
             }

@@ -50,7 +50,10 @@ pub enum Operand {
     Mem(Expr),
     /// Any other expression. `paren_start` records that it begins with `(`, which is
     /// ambiguous (pasmo reads such an operand as a memory reference where one is allowed).
-    Imm { expr: Expr, paren_start: bool },
+    Imm {
+        expr: Expr,
+        paren_start: bool,
+    },
     /// A quoted string of any length (only DB accepts these).
     Str(Vec<u8>),
 }
@@ -119,7 +122,11 @@ pub fn split_operands(text: &str) -> Result<Vec<&str>, PError> {
         }
     }
     if let Some((_, at)) = quote {
-        return Err(PError { at: offset_in(text, &text[at..]), len: 1, expected: "a closing quote".into() });
+        return Err(PError {
+            at: offset_in(text, &text[at..]),
+            len: 1,
+            expected: "a closing quote".into(),
+        });
     }
     out.push(text[start..].trim());
     if out.len() == 1 && out[0].is_empty() {
@@ -181,7 +188,10 @@ pub fn parse_operand(base: &str, text: &str) -> Result<Op, PError> {
         return op(Operand::R16(r));
     }
     let first = text.as_bytes()[0];
-    if (first == b'"' || first == b'\'') && text.len() >= 2 && text.as_bytes()[text.len() - 1] == first {
+    if (first == b'"' || first == b'\'')
+        && text.len() >= 2
+        && text.as_bytes()[text.len() - 1] == first
+    {
         let inner = &text[1..text.len() - 1];
         if !inner.as_bytes().contains(&first) && inner.chars().count() != 1 {
             return op(Operand::Str(inner.bytes().collect()));
@@ -271,8 +281,7 @@ pub fn split_line<'a>(line: &'a str, is_op: &dyn Fn(&str) -> bool) -> Result<Par
     if let Ok((after, word)) = ident(body) {
         let after_ws = after.trim_start();
         let next_word = ident(after_ws).map(|(_, w)| w).unwrap_or("");
-        let defining = after_ws.starts_with('=')
-            && !after_ws.starts_with("==")
+        let defining = after_ws.starts_with('=') && !after_ws.starts_with("==")
             || DEFINING.iter().any(|d| next_word.eq_ignore_ascii_case(d));
         if let Some(a) = after.strip_prefix(':') {
             label = Some(word);

@@ -18,7 +18,10 @@ fn asm(src: &str) -> Assembly {
 fn labels_forward_references_and_local_labels() {
     let a = asm("  org 8000h\nstart: jp fwd\nloop\n  djnz loop\n.inner: jr .inner\nfwd: ld hl,start\nnext:\n.inner: dw .inner, loop.inner\n");
     // jp fwd (3) at 8000, djnz at 8003, jr at 8005, ld hl at 8007, dw at 800A
-    assert_eq!(a.rom.image, [0xC3, 0x07, 0x80, 0x10, 0xFE, 0x18, 0xFE, 0x21, 0x00, 0x80, 0x0A, 0x80, 0x05, 0x80]);
+    assert_eq!(
+        a.rom.image,
+        [0xC3, 0x07, 0x80, 0x10, 0xFE, 0x18, 0xFE, 0x21, 0x00, 0x80, 0x0A, 0x80, 0x05, 0x80]
+    );
     assert_eq!(a.rom.symbol("loop.inner"), Some(0x8005));
     assert_eq!(a.rom.symbol("next.inner"), Some(0x800A));
     assert_eq!(a.rom.origin, 0x8000);
@@ -27,7 +30,13 @@ fn labels_forward_references_and_local_labels() {
 #[test]
 fn equ_defl_and_expressions() {
     let a = asm("size equ end-start\nn = 1\nn = n+1\nx defl n*3\n  org 0\nstart: db size, n, x, 'A'+1, \"hi\", %101, 101b, 17o, 0FFh, $10, 0x20, -1\n db 2<3, 3=3, ~0&0Fh, 7 mod 4, high 1234h, low 1234h\nend:\n");
-    assert_eq!(a.rom.image, [19, 2, 6, 0x42, b'h', b'i', 5, 5, 15, 0xFF, 0x10, 0x20, 0xFF, 0xFF, 0xFF, 0x0F, 3, 0x12, 0x34]);
+    assert_eq!(
+        a.rom.image,
+        [
+            19, 2, 6, 0x42, b'h', b'i', 5, 5, 15, 0xFF, 0x10, 0x20, 0xFF, 0xFF, 0xFF, 0x0F, 3,
+            0x12, 0x34
+        ]
+    );
 }
 
 #[test]
@@ -58,14 +67,19 @@ fn macros_with_parameters_and_local_labels() {
 
 #[test]
 fn include_and_incbin() {
-    let a = asm_with(" org 0\n include \"defs.inc\"\n ld a,VALUE\n incbin 'blob.bin'\n", &[("defs.inc", b"VALUE equ 42\n"), ("blob.bin", &[9, 8, 7])]);
+    let a = asm_with(
+        " org 0\n include \"defs.inc\"\n ld a,VALUE\n incbin 'blob.bin'\n",
+        &[("defs.inc", b"VALUE equ 42\n"), ("blob.bin", &[9, 8, 7])],
+    );
     assert_eq!(a.rom.image, [0x3E, 42, 9, 8, 7]);
 }
 
 #[test]
 fn assert_passes_and_fails() {
     asm(" org 0\n nop\n assert $ == 1\n");
-    let e = assemble_source("m.asm", " org 0\n assert $ == 2, \"not at 2\"\n", &MemLoader::default()).unwrap_err();
+    let e =
+        assemble_source("m.asm", " org 0\n assert $ == 2, \"not at 2\"\n", &MemLoader::default())
+            .unwrap_err();
     assert!(e.render().contains("not at 2"), "{}", e.render());
 }
 

@@ -141,6 +141,9 @@ fn invalid_combinations_are_rejected() {
         "ld i,b",
     ] {
         let text = format!("  {src}\n");
-        assert!(assemble_source("t.asm", &text, &MemLoader::default()).is_err(), "{src} was accepted");
+        assert!(
+            assemble_source("t.asm", &text, &MemLoader::default()).is_err(),
+            "{src} was accepted"
+        );
     }
 }

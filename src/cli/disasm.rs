@@ -45,7 +45,13 @@ pub fn execute(args: &DisasmArgs, out: &mut dyn Write, err: &mut dyn Write) -> R
         let _ = writeln!(err, "error: cannot read {}: {e}", args.rom.display());
     })?;
     if args.org as usize + bytes.len() > 0x10000 {
-        let _ = writeln!(err, "error: {} is {} bytes; from {:#06X} that runs past FFFFh", args.rom.display(), bytes.len(), args.org);
+        let _ = writeln!(
+            err,
+            "error: {} is {} bytes; from {:#06X} that runs past FFFFh",
+            args.rom.display(),
+            bytes.len(),
+            args.org
+        );
         return Err(());
     }
     let mut names: BTreeMap<u16, String> = BTreeMap::new();
