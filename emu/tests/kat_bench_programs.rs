@@ -1,10 +1,12 @@
-//! The benchmark programs (emu/benches/cpu/programs.rs) leave their known results on both
+//! The benchmark programs (emu/src/cpubench.rs) leave their known results on both
 //! cores: 1028 primes below 8192, fib(18) = 2584, the CRC-16/CCITT computed in Rust, the
 //! block copies; robo80 and iz80 end with the same memory and the same instruction count.
 //! So the benchmark compares two cores doing the same, correct work.
 
+use robo80_emu::{FlatRam, Z80}; // for the programs module (`use super::...`)
+
 #[allow(dead_code)] // the timing side is for the benchmark
-#[path = "../benches/cpu/programs.rs"]
+#[path = "../src/cpubench.rs"]
 mod programs;
 
 #[test]

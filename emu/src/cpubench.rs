@@ -1,10 +1,19 @@
-//! The benchmark programs and a runner for each core.
+//! robo80's Z80 core against iz80 0.5.1: the benchmark programs, a runner for each core and
+//! a plain table of instructions per second, emulated MHz and the ratio.
+//!
+//! Used by `cargo bench -p robo80-emu --bench cpu` and `tests/kat_bench_programs.rs` (both
+//! include this file), and from the library with the `iz80` feature (`robo80 bench cpu`).
 //!
 //! Five small programs in the spirit of ZEXDOC's instruction mix: each exercises one kind of
 //! work, ends in HALT and leaves a result that is checked (so a fast but wrong core does not
 //! win). Assembled with pasmo from the listings beside them; all run from 0100h with SP = F000h.
 
-use robo80_emu::{FlatRam, Z80};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+// From the parent module: the crate root in the library (which re-exports them), or the
+// bench's / test's root, which imports them from robo80_emu.
+use super::{FlatRam, Z80};
 
 pub struct Program {
     pub name: &'static str,
@@ -276,4 +285,106 @@ pub fn check_both(p: &Program) -> Result<u64, String> {
         ));
     }
     Ok(ours.instructions)
+}
+
+/// Host timings of one program on both cores.
+#[derive(Clone, Copy, Debug)]
+pub struct Figures {
+    pub name: &'static str,
+    pub instructions: u64,
+    pub robo80: Run,
+    pub iz80: Run,
+    /// Fastest host time of the runs, each core.
+    pub robo80_time: Duration,
+    pub iz80_time: Duration,
+}
+
+fn per_us(n: u64, d: Duration) -> f64 {
+    n as f64 / d.as_secs_f64() / 1e6
+}
+
+impl Figures {
+    /// Million instructions per host second.
+    pub fn robo80_mips(&self) -> f64 {
+        per_us(self.instructions, self.robo80_time)
+    }
+    pub fn iz80_mips(&self) -> f64 {
+        per_us(self.instructions, self.iz80_time)
+    }
+    /// Emulated clock: T-states (by each core's own count) per host microsecond.
+    pub fn robo80_mhz(&self) -> f64 {
+        per_us(self.robo80.tstates, self.robo80_time)
+    }
+    pub fn iz80_mhz(&self) -> f64 {
+        per_us(self.iz80.tstates, self.iz80_time)
+    }
+    /// robo80's instruction rate over iz80's.
+    pub fn ratio(&self) -> f64 {
+        self.robo80_mips() / self.iz80_mips()
+    }
+}
+
+type Runner = fn(&Program) -> (Run, Box<[u8; 0x10000]>);
+
+fn fastest(p: &Program, reps: u32, run: Runner) -> (Run, Duration) {
+    let mut best = Duration::MAX;
+    let mut what = None;
+    for _ in 0..reps.max(1) {
+        let start = Instant::now();
+        let (r, _) = black_box(run(black_box(p)));
+        best = best.min(start.elapsed());
+        what = Some(r);
+    }
+    (what.expect("at least one run"), best)
+}
+
+/// Checks every program on both cores, then times each `reps` times per core.
+pub fn compare(reps: u32) -> Result<Vec<Figures>, String> {
+    let mut figures = Vec::new();
+    for p in &PROGRAMS {
+        let instructions = check_both(p)?;
+        let (robo80, robo80_time) = fastest(p, reps, run_robo80);
+        let (iz80, iz80_time) = fastest(p, reps, run_iz80);
+        figures.push(Figures { name: p.name, instructions, robo80, iz80, robo80_time, iz80_time });
+    }
+    Ok(figures)
+}
+
+/// The figures as a plain table, a line per program and one for all together.
+pub fn table(figures: &[Figures], reps: u32) -> String {
+    let mut s = format!(
+        "Z80 cores, fastest of {reps} runs per program (Mi/s: million instructions per host \
+         second; MHz: T-states per host microsecond, each core by its own clock)\n"
+    );
+    s += &format!(
+        "{:<8} {:>10} | {:>12} {:>10} | {:>10} {:>10} | {:>6}\n",
+        "program", "instr", "robo80 Mi/s", "robo80 MHz", "iz80 Mi/s", "iz80 MHz", "ratio"
+    );
+    for f in figures {
+        s += &format!(
+            "{:<8} {:>10} | {:>12.1} {:>10.1} | {:>10.1} {:>10.1} | {:>5.2}x\n",
+            f.name,
+            f.instructions,
+            f.robo80_mips(),
+            f.robo80_mhz(),
+            f.iz80_mips(),
+            f.iz80_mhz(),
+            f.ratio()
+        );
+    }
+    let instructions: u64 = figures.iter().map(|f| f.instructions).sum();
+    let ours: Duration = figures.iter().map(|f| f.robo80_time).sum();
+    let theirs: Duration = figures.iter().map(|f| f.iz80_time).sum();
+    let (ours, theirs) = (per_us(instructions, ours), per_us(instructions, theirs));
+    s += &format!(
+        "{:<8} {:>10} | {:>12.1} {:>10} | {:>10.1} {:>10} | {:>5.2}x\n",
+        "all",
+        instructions,
+        ours,
+        "",
+        theirs,
+        "",
+        ours / theirs
+    );
+    s
 }
