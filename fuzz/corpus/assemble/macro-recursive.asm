@@ -1,0 +1,4 @@
+m macro x
+ m x
+ endm
+ m 1
