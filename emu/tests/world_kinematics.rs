@@ -167,3 +167,13 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn broken_speeds_leave_the_robot_where_it_is() {
+    let mut w = World::paper_arenas();
+    let r = w.add_robot(C, Pose::from_degrees(-1000.0, 0.0, 0.0), 0);
+    for s in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        w.step_robot(r, WheelSpeeds::new(s, 100.0), 0.01);
+        assert_eq!(w.robots[r].pose, Pose::from_degrees(-1000.0, 0.0, 0.0));
+    }
+}

@@ -82,6 +82,9 @@ pub use sonar::{Echo, SonarParams, Transducer};
 /// robots, all far thicker than 2 mm: no tunnelling at any speed.
 pub const MAX_SUBSTEP_TRAVEL_MM: f64 = 2.0;
 
+/// At most this many sub-steps per step (200 m of travel): beyond that a step is nonsense.
+pub const MAX_SUBSTEPS: u32 = 100_000;
+
 /// Bisection rounds that locate the contact inside a blocked sub-step (2 mm / 2^12 < 1 um).
 const CONTACT_BISECTIONS: u32 = 12;
 
@@ -206,10 +209,11 @@ impl World {
     pub fn step_robot(&mut self, index: usize, w: WheelSpeeds, dt_s: f64) -> StepOutcome {
         let chassis = self.robots[index].chassis;
         let travel = chassis.max_point_travel_mm(w, dt_s);
-        if travel == 0.0 || dt_s <= 0.0 {
+        // Not finite (a NaN or infinite speed from a broken model): the robot stays put.
+        if travel == 0.0 || dt_s <= 0.0 || !travel.is_finite() || !dt_s.is_finite() {
             return StepOutcome { blocked: self.robots[index].in_contact, new_collision: false };
         }
-        let n = (travel / MAX_SUBSTEP_TRAVEL_MM).ceil().max(1.0) as u32;
+        let n = (travel / MAX_SUBSTEP_TRAVEL_MM).ceil().clamp(1.0, f64::from(MAX_SUBSTEPS)) as u32;
         let sub_dt = dt_s / f64::from(n);
         let start_clear = self.obstruction(index, self.robots[index].pose).is_none();
         let mut pose = self.robots[index].pose;
