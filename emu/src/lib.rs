@@ -8,6 +8,7 @@
 //! - [`world`]: arenas, obstacles, kinematics, sonar and infrared physics.
 //! - [`scenario`]: scenario files.
 //! - [`firmware`]: the ROMs and EEPROM tables shipped with robo80, built at build time.
+//! - [`sim`]: the world and all robots in lockstep on one clock.
 //! - [`cpm`]: a minimal CP/M environment for running test programs on the core.
 //! - [`selfcheck`]: the CPU self-check.
 
@@ -17,6 +18,7 @@ pub mod cpm;
 pub mod firmware;
 pub mod scenario;
 pub mod selfcheck;
+pub mod sim;
 pub mod time;
 pub mod trace;
 pub mod world;

@@ -2,4 +2,5 @@
 pub mod asm;
 pub mod cpm;
 pub mod disasm;
+pub mod report;
 pub mod run;

@@ -1,29 +1,94 @@
-//! `robo80 run`: the main job.
-//!
-//! Until the boards and the world are coupled into a simulation, this says what the run will do
-//! and runs the CPU self-check, so a fresh clone's `cargo run --release` proves the core.
+//! `robo80 run`: the main job. Runs a scenario (the paper's set-up when none is given) with a
+//! progress bar, prints the summary, and writes a results folder.
 
+use super::report;
+use robo80_emu::scenario::Scenario;
+use robo80_emu::sim::{Sim, SimOptions};
+use robo80_emu::Tstates;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
 
 #[derive(Debug, Default, clap::Args)]
-pub struct RunArgs {}
+pub struct RunArgs {
+    /// Scenario file (TOML); the paper's set-up when omitted.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Robot time to simulate, seconds (default: the scenario's duration).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Seed for every random stream (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Results folder (default: robo80-results/run-NNN, a new one each run).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite the files in an existing --out folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Threads for the robots' electronics (results are identical for any count).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
 
-pub fn run(_args: RunArgs) -> ExitCode {
-    println!("robo80 run: the paper's set-up — two learning robots, each in its own elliptical");
-    println!("arena (4.9 m circumference), learning obstacle avoidance and sharing experiences");
-    println!("over the infrared link. The simulation is being assembled; for now, the CPU:");
-    match robo80_emu::selfcheck::run() {
-        Ok(report) => {
-            println!("{report}");
-            if report.passed() {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::FAILURE
+pub fn run(args: RunArgs) -> ExitCode {
+    let scenario = match &args.scenario {
+        None => Scenario::paper(),
+        Some(path) => match Scenario::from_file(path) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::FAILURE;
             }
-        }
+        },
+    };
+    match run_scenario(scenario, &args, "robo80 run") {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("{e}");
+            eprintln!("robo80 run: {e}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// Runs `scenario` as `args` say and reports; shared with `robo80 dwarfs`.
+pub fn run_scenario(mut scenario: Scenario, args: &RunArgs, title: &str) -> Result<(), String> {
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let seconds = args.seconds.unwrap_or(scenario.duration_s);
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e6) {
+        return Err(format!("--seconds must be a positive number of seconds up to 1e6, not {seconds}"));
+    }
+    if args.threads == 0 {
+        return Err("--threads must be at least 1".into());
+    }
+    let dir = report::results_dir(args.out.as_deref(), args.force)?;
+    let options = SimOptions { threads: args.threads, ..SimOptions::default() };
+    let mut sim = Sim::new(&scenario, options).map_err(|e| format!("{}: {e}", scenario.name))?;
+    let until = Tstates((seconds * robo80_emu::time::CPU_CLOCK_HZ as f64).round() as u64);
+    let pb = report::progress_bar(until.0, args.quiet);
+    let started = Instant::now();
+    let mut next_tick = 0u64;
+    sim.run_until(until, |now| {
+        if now.0 >= next_tick {
+            pb.set_position(now.0.min(until.0));
+            pb.set_message(format!("{:.1} s", now.as_secs_f64()));
+            next_tick = now.0 + 8_000_000;
+        }
+    });
+    let wall = started.elapsed();
+    pb.finish_and_clear();
+    let text = report::summary_text(
+        &format!("{title}: {} ({} robots, seed {})", scenario.name, sim.robots.len(), scenario.seed),
+        &sim.summary(),
+        wall,
+    );
+    print!("{text}");
+    report::write_results(&dir, &sim, &text)?;
+    println!("results in {}", dir.display());
+    Ok(())
 }

@@ -1,0 +1,474 @@
+//! The simulation: the world and every robot advanced in lockstep on one clock.
+//!
+//! Time advances in quanta of [`QUANTUM_T`] T-states (0.4 ms). In each quantum:
+//!
+//! 1. every robot's electronics run to the quantum's end; a sonar ping asks the world, at the
+//!    ping's own T-state, what the set hears from the robot's pose at the quantum's start
+//!    (robots move at most 0.4 mm in a quantum);
+//! 2. the infrared bits each transmitter keyed in the quantum go to every other robot's
+//!    receiver, each through its link's error process (the geometry's DPSK bit error
+//!    probability and the link's bursty Gilbert-Elliott state). A quantum is shorter than half
+//!    a bit (3,333 T), so every bit reaches its receivers before its mid-bit sample: the
+//!    lockstep adds no delay to the link;
+//! 3. the world moves every robot at its wheel speeds for the quantum.
+//!
+//! The robots are independent within a quantum (they share nothing but the world, which only
+//! the third phase changes), so phase 1 may run on several threads; the results are the same
+//! bit for bit whatever the thread count.
+//!
+//! Randomness: each robot's devices have their own streams (from the scenario seed and the
+//! robot's index), and each link has its own; adding a robot does not shift anyone's stream.
+
+use crate::board::{LearnerConfig, LearningRobot, SevenDwarf, Surroundings};
+use crate::firmware::{self, BuiltinKind};
+use crate::scenario::{RobotKind, RomSource, Scenario};
+use crate::time::Tstates;
+use crate::world::{self, GilbertElliott, IrParams, SonarParams, Transducer, WheelSpeeds, World};
+use rand_pcg::Pcg32;
+use robo80_peripherals::sonar::acoustics::{WALL_REF_MM, WALL_REF_MV};
+use robo80_peripherals::sonar::{Echo, EchoProfile, SonarSet};
+use robo80_peripherals::Device;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// One lockstep quantum: 3,200 T = 0.4 ms, under half a bit at 1200 baud (3,333 T).
+pub const QUANTUM_T: u64 = 3_200;
+
+/// The world's echo amplitude 1.0 is a perfect mirror 0.5 m away without absorption; the
+/// sonar front end's wall echo is 1000 mV at 100 mm falling as 1/r, so 200 mV at 0.5 m.
+pub const ECHO_MV_PER_UNIT: f64 = WALL_REF_MV * WALL_REF_MM / 500.0;
+
+/// Names of the firmware counters a summary reads (when the ROM's symbols have them).
+const PACKET_COUNTERS: [&str; 4] = ["pkt_tx", "pkt_rx", "pkt_lost", "pkt_bad"];
+
+/// A robot's electronics.
+#[derive(Clone, Debug)]
+pub enum Machine {
+    Learning(Box<LearningRobot>),
+    Dwarf(Box<SevenDwarf>),
+}
+
+impl Machine {
+    fn run_until<S: Surroundings>(&mut self, until: Tstates, env: &mut S) {
+        match self {
+            Machine::Learning(r) => r.run_until(until, env),
+            Machine::Dwarf(d) => d.run_until(until, env),
+        }
+    }
+
+    fn wheel_speeds(&mut self) -> WheelSpeeds {
+        let (l, r) = match self {
+            Machine::Learning(r) => r.wheel_speeds_mm_s(),
+            Machine::Dwarf(d) => d.wheel_speeds_mm_s(),
+        };
+        WheelSpeeds::new(l, r)
+    }
+}
+
+/// One robot of the simulation.
+#[derive(Clone, Debug)]
+pub struct SimRobot {
+    pub name: String,
+    pub kind: RobotKind,
+    pub machine: Machine,
+    /// Sonar transducers in the order of the board's sets.
+    pub transducers: Vec<Transducer>,
+    /// The firmware's symbols (name -> address), for reading its variables.
+    pub symbols: BTreeMap<String, u16>,
+}
+
+impl SimRobot {
+    /// A 16-bit little-endian firmware variable by name (learning robots only).
+    pub fn read_u16(&self, name: &str) -> Option<u16> {
+        let Machine::Learning(r) = &self.machine else { return None };
+        let addr = *self.symbols.get(name)?;
+        Some(u16::from_le_bytes([r.hw.peek(addr), r.hw.peek(addr.wrapping_add(1))]))
+    }
+}
+
+/// One direction of an infrared link and its error process.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Link {
+    pub tx: usize,
+    pub rx: usize,
+    pub loss: GilbertElliott,
+    rng: Pcg32,
+    /// The bit period the loss chain was last advanced to.
+    period: Option<u64>,
+    pub bits_sent: u64,
+    pub bits_flipped: u64,
+}
+
+/// What happened, for the events file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    pub t: Tstates,
+    pub robot: usize,
+    pub what: String,
+}
+
+/// One row of the pose log.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PoseRecord {
+    pub t: Tstates,
+    pub robot: usize,
+    pub x_mm: f64,
+    pub y_mm: f64,
+    pub heading_deg: f64,
+    pub left_mm_s: f64,
+    pub right_mm_s: f64,
+}
+
+/// How a run is carried out (none of it changes the results).
+#[derive(Clone, Copy, Debug)]
+pub struct SimOptions {
+    /// Threads for the robots' electronics (1 = all on the caller's thread).
+    pub threads: usize,
+    /// Pose log period (T-states).
+    pub record_period_t: u64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions { threads: 1, record_period_t: Tstates::from_ms(100).0 }
+    }
+}
+
+/// A scenario that cannot be built into a simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error("robot {robot} (line {line}): unknown builtin `{name}`; builtins: {known}")]
+    UnknownBuiltin { robot: usize, line: usize, name: String, known: String },
+    #[error("robot {robot} (line {line}): builtin `{name}` is not a {wanted}")]
+    WrongBuiltin { robot: usize, line: usize, name: String, wanted: &'static str },
+    #[error("robot {robot} (line {line}): cannot read {path}: {err}")]
+    Rom { robot: usize, line: usize, path: String, err: String },
+    #[error("robot {robot} (line {line}): {err}")]
+    Board { robot: usize, line: usize, err: crate::board::BoardError },
+}
+
+/// The world and its robots on one clock.
+#[derive(Clone, Debug)]
+pub struct Sim {
+    pub world: World,
+    pub robots: Vec<SimRobot>,
+    pub links: Vec<Link>,
+    pub now: Tstates,
+    pub sonar_params: SonarParams,
+    pub ir_params: IrParams,
+    pub events: Vec<Event>,
+    pub poses: Vec<PoseRecord>,
+    pub options: SimOptions,
+    pub seed: u64,
+    next_record_t: u64,
+    collisions_seen: Vec<u64>,
+}
+
+/// A seed for stream `stream` of `seed`: splitmix64, so nearby seeds give unrelated streams.
+pub fn derive_seed(seed: u64, stream: u64) -> u64 {
+    let mut z = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Stream numbers of the simulation's own generators.
+const LINK_STREAM: u64 = 0x1000;
+const ROBOT_STREAM: u64 = 0x2000;
+
+fn load_image(spec_rom: &RomSource, kind: BuiltinKind, robot: usize, line: usize) -> Result<(Vec<u8>, BTreeMap<String, u16>), SimError> {
+    match spec_rom {
+        RomSource::Builtin(name) => {
+            let b = firmware::builtin(name).ok_or_else(|| SimError::UnknownBuiltin {
+                robot,
+                line,
+                name: name.clone(),
+                known: firmware::BUILTINS.iter().map(|b| b.name).collect::<Vec<_>>().join(", "),
+            })?;
+            if b.kind != kind {
+                let wanted = if kind == BuiltinKind::Rom { "ROM" } else { "Dwarf EEPROM table" };
+                return Err(SimError::WrongBuiltin { robot, line, name: name.clone(), wanted });
+            }
+            let syms = b
+                .symbols
+                .iter()
+                .filter_map(|&(n, v)| u16::try_from(v).ok().map(|v| (n.to_string(), v)))
+                .collect();
+            Ok((b.image.to_vec(), syms))
+        }
+        RomSource::File(path) => {
+            let bytes = std::fs::read(path).map_err(|e| SimError::Rom {
+                robot,
+                line,
+                path: path.display().to_string(),
+                err: e.to_string(),
+            })?;
+            Ok((bytes, BTreeMap::new()))
+        }
+    }
+}
+
+impl Sim {
+    /// Builds the simulation of `scenario`.
+    pub fn new(scenario: &Scenario, options: SimOptions) -> Result<Sim, SimError> {
+        let world = scenario.world();
+        let mut robots = Vec::new();
+        for (i, spec) in scenario.robots.iter().enumerate() {
+            let seed = derive_seed(scenario.seed, ROBOT_STREAM + i as u64);
+            let board = |err| SimError::Board { robot: i, line: spec.line, err };
+            let robot = match spec.kind {
+                RobotKind::Learning => {
+                    let (image, symbols) = load_image(&spec.rom, BuiltinKind::Rom, i, spec.line)?;
+                    let cfg = LearnerConfig { switches: spec.mode, ir_channel: spec.ir_channel.unwrap_or(0), seed };
+                    SimRobot {
+                        name: format!("robot{i}"),
+                        kind: spec.kind,
+                        machine: Machine::Learning(Box::new(LearningRobot::new(&image, cfg).map_err(board)?)),
+                        transducers: Transducer::learning_robot().to_vec(),
+                        symbols,
+                    }
+                }
+                RobotKind::Dwarf => {
+                    let (image, symbols) = load_image(&spec.rom, BuiltinKind::Eeprom, i, spec.line)?;
+                    SimRobot {
+                        name: format!("dwarf{i}"),
+                        kind: spec.kind,
+                        machine: Machine::Dwarf(Box::new(SevenDwarf::new(&image, spec.mode, seed).map_err(board)?)),
+                        transducers: Transducer::dwarf().to_vec(),
+                        symbols,
+                    }
+                }
+            };
+            robots.push(robot);
+        }
+        let mut links = Vec::new();
+        let learners: Vec<usize> =
+            (0..robots.len()).filter(|&i| robots[i].kind == RobotKind::Learning).collect();
+        for &tx in &learners {
+            for &rx in &learners {
+                if tx != rx {
+                    let stream = LINK_STREAM + (tx as u64) * 256 + rx as u64;
+                    let mut rng = Pcg32::new(derive_seed(scenario.seed, stream), stream);
+                    let mut loss = GilbertElliott::default();
+                    loss.randomise(&mut rng);
+                    links.push(Link { tx, rx, loss, rng, period: None, bits_sent: 0, bits_flipped: 0 });
+                }
+            }
+        }
+        let n = robots.len();
+        Ok(Sim {
+            world,
+            robots,
+            links,
+            now: Tstates::ZERO,
+            sonar_params: SonarParams::default(),
+            ir_params: IrParams::default(),
+            events: Vec::new(),
+            poses: Vec::new(),
+            options,
+            seed: scenario.seed,
+            next_record_t: 0,
+            collisions_seen: vec![0; n],
+        })
+    }
+
+    /// Runs to `until` (rounded up to whole quanta), calling `progress` after each quantum.
+    pub fn run_until(&mut self, until: Tstates, mut progress: impl FnMut(Tstates)) {
+        while self.now < until {
+            self.step_quantum();
+            progress(self.now);
+        }
+    }
+
+    /// Advances everything by one quantum.
+    pub fn step_quantum(&mut self) {
+        if self.now.0 >= self.next_record_t {
+            self.record_poses();
+            self.next_record_t = self.now.0 + self.options.record_period_t.max(1);
+        }
+        let end = self.now + QUANTUM_T;
+        self.run_machines(end);
+        self.exchange_ir(end);
+        let speeds: Vec<WheelSpeeds> = self.robots.iter_mut().map(|r| r.machine.wheel_speeds()).collect();
+        self.world.step(&speeds, QUANTUM_T as f64 / crate::time::CPU_CLOCK_HZ as f64);
+        for (i, body) in self.world.robots.iter().enumerate() {
+            if body.collisions > self.collisions_seen[i] {
+                self.collisions_seen[i] = body.collisions;
+                self.events.push(Event { t: end, robot: i, what: "collision".into() });
+            }
+        }
+        self.now = end;
+    }
+
+    fn run_machines(&mut self, end: Tstates) {
+        let world = &self.world;
+        let params = &self.sonar_params;
+        let threads = self.options.threads.clamp(1, self.robots.len().max(1));
+        if threads == 1 {
+            for (i, r) in self.robots.iter_mut().enumerate() {
+                let mut view = WorldView::new(world, i, &r.transducers, params);
+                r.machine.run_until(end, &mut view);
+            }
+            return;
+        }
+        let chunk = self.robots.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            for (c, robots) in self.robots.chunks_mut(chunk).enumerate() {
+                s.spawn(move || {
+                    for (k, r) in robots.iter_mut().enumerate() {
+                        let mut view = WorldView::new(world, c * chunk + k, &r.transducers, params);
+                        r.machine.run_until(end, &mut view);
+                    }
+                });
+            }
+        });
+    }
+
+    fn exchange_ir(&mut self, end: Tstates) {
+        for tx in 0..self.robots.len() {
+            let Machine::Learning(robot) = &mut self.robots[tx].machine else { continue };
+            robot.hw.ir.advance_to(end.0);
+            let bits = robot.hw.ir.take_tx_bits();
+            if bits.is_empty() {
+                continue;
+            }
+            for li in 0..self.links.len() {
+                if self.links[li].tx != tx {
+                    continue;
+                }
+                let rx = self.links[li].rx;
+                let p_channel = self.world.ir_link(tx, rx, &self.ir_params).bit_error_probability;
+                let link = &mut self.links[li];
+                let mut delivered = bits.clone();
+                for b in &mut delivered {
+                    // The chain runs once per bit period, sent or not.
+                    let period = b.t * 3 / robo80_peripherals::ir::BIT_THIRDS;
+                    if let Some(last) = link.period {
+                        link.loss.skip(period.saturating_sub(last + 1), &mut link.rng);
+                    }
+                    link.period = Some(period);
+                    if link.loss.step(&mut link.rng, p_channel) {
+                        b.bit = !b.bit;
+                        link.bits_flipped += 1;
+                    }
+                    link.bits_sent += 1;
+                }
+                if let Machine::Learning(receiver) = &mut self.robots[rx].machine {
+                    // Errors are already applied; the probability argument is 0.
+                    let _ = receiver.hw.ir.receive_bits(&delivered, 0.0);
+                }
+            }
+        }
+    }
+
+    fn record_poses(&mut self) {
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            let w = r.machine.wheel_speeds();
+            let p = self.world.robots[i].pose;
+            self.poses.push(PoseRecord {
+                t: self.now,
+                robot: i,
+                x_mm: p.x_mm,
+                y_mm: p.y_mm,
+                heading_deg: p.heading_wrapped().to_degrees(),
+                left_mm_s: w.left_mm_s,
+                right_mm_s: w.right_mm_s,
+            });
+        }
+    }
+
+    /// Per-robot figures at this point of the run.
+    pub fn summary(&self) -> Summary {
+        let robots = self
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let counters = PACKET_COUNTERS.map(|n| r.read_u16(n));
+                RobotSummary {
+                    name: r.name.clone(),
+                    kind: r.kind,
+                    distance_mm: self.world.robots[i].distance_mm,
+                    collisions: self.world.robots[i].collisions,
+                    packets_sent: counters[0],
+                    packets_received: counters[1],
+                    packets_lost: counters[2],
+                    packets_bad: counters[3],
+                }
+            })
+            .collect();
+        Summary { robot_time_s: self.now.as_secs_f64(), robots }
+    }
+}
+
+/// One robot's figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobotSummary {
+    pub name: String,
+    #[serde(skip)]
+    pub kind: RobotKind,
+    pub distance_mm: f64,
+    pub collisions: u64,
+    /// Firmware counters, where the ROM's symbol table has them.
+    pub packets_sent: Option<u16>,
+    pub packets_received: Option<u16>,
+    pub packets_lost: Option<u16>,
+    pub packets_bad: Option<u16>,
+}
+
+/// A run's figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub robot_time_s: f64,
+    pub robots: Vec<RobotSummary>,
+}
+
+impl Summary {
+    /// Packets lost / (received + lost), over all robots that count them.
+    pub fn packet_loss(&self) -> Option<f64> {
+        let (mut rx, mut lost) = (0u64, 0u64);
+        for r in &self.robots {
+            if let (Some(a), Some(b)) = (r.packets_received, r.packets_lost) {
+                rx += a as u64;
+                lost += b as u64;
+            }
+        }
+        (rx + lost > 0).then(|| lost as f64 / (rx + lost) as f64)
+    }
+}
+
+/// What one robot's sensors see of the world during a quantum.
+struct WorldView<'a> {
+    world: &'a World,
+    body: usize,
+    transducers: &'a [Transducer],
+    params: &'a SonarParams,
+    scratch: Vec<world::Echo>,
+}
+
+impl<'a> WorldView<'a> {
+    fn new(world: &'a World, body: usize, transducers: &'a [Transducer], params: &'a SonarParams) -> Self {
+        WorldView { world, body, transducers, params, scratch: Vec::new() }
+    }
+}
+
+impl Surroundings for WorldView<'_> {
+    fn echo_profile(&mut self, set: SonarSet, _t: Tstates) -> EchoProfile {
+        // Learning robot: sets in transducer order; Dwarf: its left and right pairs.
+        let k = match (self.transducers.len(), set) {
+            (3, s) => s as usize,
+            (2, SonarSet::FrontLeft) => 0,
+            (2, SonarSet::FrontRight) => 1,
+            _ => return EchoProfile::none(),
+        };
+        let Some(t) = self.transducers.get(k) else { return EchoProfile::none() };
+        self.world.echo_profile(self.body, t, self.params, &mut self.scratch);
+        EchoProfile {
+            echoes: self
+                .scratch
+                .iter()
+                .map(|e| Echo { range_mm: e.range_mm, amplitude_mv: e.amplitude * ECHO_MV_PER_UNIT })
+                .collect(),
+        }
+    }
+}
