@@ -324,6 +324,9 @@ impl Locator<'_> {
         let a = raw.get_ref();
         let at = raw.span();
         let centre = DVec2::new(a.x_mm, a.y_mm);
+        if !centre.is_finite() {
+            return Err(self.at(at, "the arena's `x_mm` and `y_mm` must be finite numbers"));
+        }
         let span = |v: &Option<Spanned<f64>>| v.as_ref().map(|s| s.span());
         let wall_height_mm =
             self.optional_positive(&a.wall_height_mm, "wall_height_mm", DEFAULT_HEIGHT_MM)?;
@@ -400,6 +403,12 @@ impl Locator<'_> {
         let o = raw.get_ref();
         let at = raw.span();
         let centre = DVec2::new(o.x_mm, o.y_mm);
+        if !centre.is_finite() {
+            return Err(self.at(at, "the obstacle's `x_mm` and `y_mm` must be finite numbers"));
+        }
+        if let Some(a) = o.angle_deg.as_ref().filter(|a| !a.get_ref().is_finite()) {
+            return Err(self.at(a.span(), "`angle_deg` must be a finite number"));
+        }
         let span = |v: &Option<Spanned<f64>>| v.as_ref().map(|s| s.span());
         let height_mm = self.optional_positive(&o.height_mm, "height_mm", DEFAULT_HEIGHT_MM)?;
         match o.shape.get_ref().as_str() {

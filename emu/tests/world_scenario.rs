@@ -289,3 +289,18 @@ fn unknown_builtin_lists_the_builtins_of_that_kind() {
     assert!(e.message.contains("\"builtin:learner\""), "{e}");
     assert!(!e.message.contains("expected \"builtin:paper\""), "{e}");
 }
+
+#[test]
+fn non_finite_numbers_are_rejected_with_a_location() {
+    // TOML allows nan and inf; a position cannot be either.
+    let text = HEAD.replace("shape = \"ellipse\"", "shape = \"ellipse\"\nx_mm = nan");
+    let e = err(&text);
+    assert_eq!(e.line, where_is(&text, "[[arena]]").0, "{e}");
+    assert!(e.message.contains("finite"), "{e}");
+    let text = format!("{HEAD}{}", ROBOT.replace("heading_deg = 0.0", "heading_deg = inf"));
+    let e = err(&text);
+    assert!(e.message.contains("finite"), "{e}");
+    let text = format!("{HEAD}{}", ROBOT.replace("x_mm = 0.0", "x_mm = -inf"));
+    let e = err(&text);
+    assert_eq!((e.line, e.column), where_is(&text, "-inf"), "{e}");
+}
