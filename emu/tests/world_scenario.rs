@@ -304,3 +304,11 @@ fn non_finite_numbers_are_rejected_with_a_location() {
     let e = err(&text);
     assert_eq!((e.line, e.column), where_is(&text, "-inf"), "{e}");
 }
+
+#[test]
+fn missing_shape_field_points_at_the_table_header() {
+    let text = HEAD.replace("semi_y_mm = 650.0\n", "");
+    let e = err(&text);
+    assert_eq!((e.line, e.column), where_is(&text, "[[arena]]"), "{e}");
+    assert!(e.message.contains("an ellipse arena needs `semi_y_mm`"), "{e}");
+}
