@@ -319,6 +319,8 @@ impl World {
     }
 
     /// The infrared link budget from robot `tx` to robot `rx`, line of sight included.
+    /// About 1 us: poses change slowly, so evaluate it once per world step (or per byte),
+    /// not per bit, and feed its `bit_error_probability` to the link's [`GilbertElliott`].
     pub fn ir_link(&self, tx: usize, rx: usize, params: &IrParams) -> IrLink {
         let clear = self.ir_line_of_sight(tx, rx, params);
         infrared::link(&self.robots[tx].pose, &self.robots[rx].pose, params, clear)
