@@ -18,6 +18,8 @@ struct Cli {
 enum Command {
     /// Run a scenario (the default: the paper's two learning robots in their arenas).
     Run(cli::run::RunArgs),
+    /// Run a Seven Dwarf in the paper's arena.
+    Dwarfs(cli::dwarfs::DwarfsArgs),
     /// Run a CP/M program (.COM) on the Z80 core, e.g. ZEXDOC or ZEXALL.
     Cpm(cli::cpm::CpmArgs),
     /// Assemble Z80 source into a ROM image (with listing and symbols on request).
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
     match cli.command {
         None => cli::run::run(cli::run::RunArgs::default()),
         Some(Command::Run(args)) => cli::run::run(args),
+        Some(Command::Dwarfs(args)) => cli::dwarfs::run(args),
         Some(Command::Cpm(args)) => cli::cpm::run(args),
         Some(Command::Asm(args)) => cli::asm::run(args),
         Some(Command::Disasm(args)) => cli::disasm::run(args),

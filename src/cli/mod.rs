@@ -2,5 +2,6 @@
 pub mod asm;
 pub mod cpm;
 pub mod disasm;
+pub mod dwarfs;
 pub mod report;
 pub mod run;

@@ -1,0 +1,65 @@
+//! `robo80 dwarfs`: a Seven Dwarf in the paper's elliptical arena, running the shipped table
+//! (`asm-learner/dwarfs/paper.dwarf`: mode 0 avoid, 1 follow, 2 wall), with the same summary
+//! and results folder as `robo80 run`.
+
+use super::run::{run_scenario, RunArgs};
+use robo80_emu::scenario::Scenario;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, clap::Args)]
+pub struct DwarfsArgs {
+    /// Mode switches, 0 to 15 (0 avoid, 1 follow, 2 wall; others stop).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..16))]
+    pub mode: u8,
+    /// Robot time to simulate, seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub seconds: f64,
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+    /// Results folder (default: robo80-results/run-NNN).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite the files in an existing --out folder.
+    #[arg(long)]
+    pub force: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The set-up: one Dwarf in one of the paper's ellipses, starting at the centre.
+pub fn scenario(mode: u8, seed: u64, seconds: f64) -> Result<Scenario, String> {
+    let text = format!(
+        "seed = {seed}\nduration_s = {seconds:?}\n\n\
+         [[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\nwall_height_mm = 120.0\n\n\
+         [[robot]]\nkind = \"dwarf\"\nrom = \"builtin:paper\"\nmode = {mode}\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 30.0\narena = 0\n"
+    );
+    Scenario::parse(&text, "dwarfs").map_err(|e| e.to_string())
+}
+
+pub fn run(args: DwarfsArgs) -> ExitCode {
+    let sc = match scenario(args.mode, args.seed, args.seconds) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("robo80 dwarfs: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let run_args = RunArgs {
+        scenario: None,
+        seconds: Some(args.seconds),
+        seed: Some(args.seed),
+        out: args.out,
+        force: args.force,
+        threads: 1,
+        quiet: args.quiet,
+    };
+    match run_scenario(sc, &run_args, &format!("robo80 dwarfs (mode {})", args.mode)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("robo80 dwarfs: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
