@@ -16,8 +16,8 @@ use robo80_emu::cpm::{CpmMachine, ExitReason};
 pub struct CpmArgs {
     /// The program: a CP/M .COM file.
     pub file: PathBuf,
-    /// Stop after this many T-states (checked between instructions). ZEXALL needs about
-    /// 46 billion.
+    /// Stop after this many T-states (checked between instructions); by default the program
+    /// runs until it warm-boots or halts.
     #[arg(long, value_name = "N")]
     pub max_tstates: Option<u64>,
 }
