@@ -2,6 +2,7 @@
 //! outside tool. Writes into OUT_DIR:
 //! * `boot.bin`: the image of asm-learner/boot.asm, from address 0000h;
 //! * `boot_symbols.rs`: its symbols as a Rust array of `(name, value)`, sorted by name.
+//!
 //! An assembly error fails the build with the assembler's diagnostics.
 
 use std::fmt::Write;

@@ -179,8 +179,6 @@ struct Pass<'c, 'l> {
     diags: Vec<Diagnostic>,
     dropped_diags: usize,
     listing: Vec<ListingLine>,
-    unresolved: bool,
-    changed: bool,
     global: String,
     macros: BTreeMap<String, Rc<Macro>>,
     expansions: u64,
@@ -239,8 +237,6 @@ impl<'c, 'l> Pass<'c, 'l> {
             diags: Vec::new(),
             dropped_diags: 0,
             listing: Vec::new(),
-            unresolved: false,
-            changed: false,
             global: String::new(),
             macros: BTreeMap::new(),
             expansions: 0,
@@ -300,7 +296,6 @@ impl<'c, 'l> Pass<'c, 'l> {
         match r {
             Ok(v) => Some(v),
             Err(EvalError::Undefined(name, span)) => {
-                self.unresolved = true;
                 if self.final_ {
                     let q = self.view().qualify(&name);
                     self.error(line, span, format!("undefined symbol `{q}`; expected a label, EQU or DEFL defined somewhere in the program"));
@@ -340,14 +335,9 @@ impl<'c, 'l> Pass<'c, 'l> {
             }
         }
         if kind != SymbolKind::Defl {
-            match self.prev.get(&q) {
-                Some(p) if p.value == value => {}
-                _ => {
-                    self.changed = true;
-                    if self.final_ {
-                        self.error(line, span.clone(), format!("the value of `{q}` did not settle between passes; expected code whose size does not depend on later labels"));
-                    }
-                }
+            let settled = self.prev.get(&q).is_some_and(|p| p.value == value);
+            if self.final_ && !settled {
+                self.error(line, span.clone(), format!("the value of `{q}` did not settle between passes; expected code whose size does not depend on later labels"));
             }
         }
         self.syms.insert(q, SymDef { value, kind });
@@ -1117,22 +1107,19 @@ pub fn assemble_with(
         },
     };
     let mut prev: BTreeMap<String, SymDef> = BTreeMap::new();
-    let mut pass_no = 0;
+    let mut prev_passes = 0;
     loop {
-        pass_no += 1;
+        prev_passes += 1;
         let lines = ctx.lines_of(main);
-        let final_ = pass_no > ctx.limits.max_passes;
-        let mut pass = Pass::new(&mut ctx, &prev, final_);
+        let mut pass = Pass::new(&mut ctx, &prev, false);
         pass.run(&lines, 0, 0);
-        let (syms, changed, unresolved, exhausted) =
-            (std::mem::take(&mut pass.syms), pass.changed, pass.unresolved, pass.exhausted);
-        if final_ {
-            return finish(pass, syms);
-        }
+        let (syms, exhausted) = (std::mem::take(&mut pass.syms), pass.exhausted);
         drop(pass);
-        let settled = !changed && !unresolved && syms.len() == prev.len();
+        // A pass is a pure function of the previous pass's symbols: once it gives them back
+        // unchanged, further passes would too (undefined symbols stay undefined).
+        let settled = syms == prev;
         prev = syms;
-        if settled || exhausted || pass_no == ctx.limits.max_passes {
+        if settled || exhausted || prev_passes >= ctx.limits.max_passes {
             // One more pass, with every value known, that reports and emits.
             let lines = ctx.lines_of(main);
             let mut pass = Pass::new(&mut ctx, &prev, true);

@@ -125,3 +125,13 @@ fn range_checks() {
     // The limits themselves are fine.
     asm(" org 0\n jr $+129\n ld a,-128\n ld a,255\n ld hl,-32768\n ld (ix-128),127\n");
 }
+
+#[test]
+fn passes_repeat_until_labels_settle() {
+    // Each EQU depends on the next one down: four passes before `w` is known.
+    let a = asm("w equ x+1\nx equ y+1\ny equ z+1\nz equ 5\n db w\n");
+    assert_eq!(a.rom.image, [8]);
+    // A label whose value flips every pass never settles: reported, not looped forever.
+    let e = assemble_source("osc.asm", " org 0\n ds n\nlab:\nn equ 1-(lab&1)\n", &MemLoader::default()).unwrap_err();
+    assert!(e.render().contains("did not settle"), "{}", e.render());
+}
