@@ -350,7 +350,8 @@ pub fn compare(reps: u32) -> Result<Vec<Figures>, String> {
     Ok(figures)
 }
 
-/// The figures as a plain table, a line per program and one for all together.
+/// The figures as a plain table: a line per program, one for all of them together (total
+/// instructions over total time) and the geometric mean of the per-program ratios.
 pub fn table(figures: &[Figures], reps: u32) -> String {
     let mut s = format!(
         "Z80 cores, fastest of {reps} runs per program (Mi/s: million instructions per host \
@@ -386,5 +387,9 @@ pub fn table(figures: &[Figures], reps: u32) -> String {
         "",
         ours / theirs
     );
+    // The total is dominated by the longest program; the geometric mean weighs each alike.
+    let logs: f64 = figures.iter().map(|f| f.ratio().ln()).sum();
+    let geomean = (logs / figures.len().max(1) as f64).exp();
+    s += &format!("{:<8} {:>10} | {:>23} | {:>21} | {:>5.2}x\n", "geomean", "", "", "", geomean);
     s
 }
