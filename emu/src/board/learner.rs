@@ -23,7 +23,7 @@ use robo80_peripherals::intc::InterruptController;
 use robo80_peripherals::ir::IrModem;
 use robo80_peripherals::motor::driver::MotorDriver;
 use robo80_peripherals::panel::Panel;
-use robo80_peripherals::portmap::{self, LEARNER_IRQS};
+use robo80_peripherals::portmap::LEARNER_IRQS;
 use robo80_peripherals::sonar::{FrontEnd, Sonar, SonarSet};
 use robo80_peripherals::timer::Timer;
 use robo80_peripherals::Device;
@@ -128,13 +128,18 @@ impl LearnerHardware {
         &self.ram
     }
 
-    /// Brings every device to `t` and copies their request lines into the daisy chain.
+    /// Brings every device that can interrupt to `t` and copies their request lines into the
+    /// daisy chain. (The motors and the panel cannot interrupt: they catch up when touched.)
     fn sync_devices(&mut self, t: u64) {
         self.ir.advance_to(t);
         self.sonar.advance_to(t);
         self.timer.advance_to(t);
-        self.motors.advance_to(t);
-        self.panel.advance_to(t);
+        self.update_requests();
+        self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
+    }
+
+    /// Copies the devices' request lines (as of their own time) into the chain.
+    fn update_requests(&mut self) {
         for (k, src) in LEARNER_IRQS.iter().enumerate() {
             let level = match src.device {
                 "ir" => self.ir.irq(),
@@ -145,7 +150,22 @@ impl LearnerHardware {
             self.intc.set_request(src.source as usize, level);
         }
         self.int_level = self.intc.int_line();
-        self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
+    }
+
+    /// After a port access to `dev`: its request line and next event may have changed; the
+    /// others have not.
+    fn after_access(&mut self, dev: Dev) {
+        let next = match dev {
+            Dev::Ir => self.ir.next_event_t(),
+            Dev::Sonar => self.sonar.next_event_t(),
+            Dev::Timer => self.timer.next_event_t(),
+            Dev::Intc => None,
+            Dev::Motor | Dev::Panel => return,
+        };
+        self.update_requests();
+        if let Some(e) = next {
+            self.int_valid_until = self.int_valid_until.min(e);
+        }
     }
 
     /// The earliest T-state at which a device changes something the CPU can see.
@@ -154,10 +174,6 @@ impl LearnerHardware {
             .into_iter()
             .flatten()
             .min()
-    }
-
-    fn invalidate_int(&mut self) {
-        self.int_valid_until = 0;
     }
 
     #[inline]
@@ -173,30 +189,29 @@ impl LearnerHardware {
     }
 
     fn port_read(&mut self, port: u16, t: u64) -> u8 {
-        self.invalidate_int();
-        let Some((block, offset)) = portmap::decode_port(port as u8) else {
+        let Some((dev, offset)) = decode(port) else {
             return 0xFF;
         };
-        match block.device {
-            "intc" => self.intc.read(offset, t),
-            "timer" => self.timer.read(offset, t),
-            "sonar" => self.sonar.read(offset, t),
-            "motor" => self.motors.read(offset, t),
-            "ir" => self.ir.read(offset, t),
-            "panel" => self.panel.read(offset, t),
-            _ => 0xFF,
-        }
+        let v = match dev {
+            Dev::Intc => self.intc.read(offset, t),
+            Dev::Timer => self.timer.read(offset, t),
+            Dev::Sonar => self.sonar.read(offset, t),
+            Dev::Motor => self.motors.read(offset, t),
+            Dev::Ir => self.ir.read(offset, t),
+            Dev::Panel => self.panel.read(offset, t),
+        };
+        self.after_access(dev);
+        v
     }
 
     fn port_write<S: Surroundings>(&mut self, env: &mut S, port: u16, value: u8, t: u64) {
-        self.invalidate_int();
-        let Some((block, offset)) = portmap::decode_port(port as u8) else {
+        let Some((dev, offset)) = decode(port) else {
             return;
         };
-        match block.device {
-            "intc" => self.intc.write(offset, value, t),
-            "timer" => self.timer.write(offset, value, t),
-            "sonar" => {
+        match dev {
+            Dev::Intc => self.intc.write(offset, value, t),
+            Dev::Timer => self.timer.write(offset, value, t),
+            Dev::Sonar => {
                 // A ping's outcome is fixed by what the set hears from the moment it starts:
                 // ask the world for the echo profile at this T-state, before the START lands.
                 if offset == Sonar::CTRL && value & SONAR_START != 0 {
@@ -208,12 +223,37 @@ impl LearnerHardware {
                 }
                 self.sonar.write(offset, value, t)
             }
-            "motor" => self.motors.write(offset, value, t),
-            "ir" => self.ir.write(offset, value, t),
-            "panel" => self.panel.write(offset, value, t),
-            _ => {}
+            Dev::Motor => self.motors.write(offset, value, t),
+            Dev::Ir => self.ir.write(offset, value, t),
+            Dev::Panel => self.panel.write(offset, value, t),
         }
+        self.after_access(dev);
     }
+}
+
+/// The devices behind the port decoder, one per 16-port block (A6..A4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Dev {
+    Intc,
+    Timer,
+    Sonar,
+    Motor,
+    Ir,
+    Panel,
+}
+
+/// Blocks 0..7 of ports 00h-7Fh, in the order of [`portmap::LEARNER_PORTS`] (checked by a test).
+const BLOCKS: [Option<Dev>; 8] =
+    [Some(Dev::Intc), Some(Dev::Timer), Some(Dev::Sonar), Some(Dev::Motor), Some(Dev::Ir), Some(Dev::Panel), None, None];
+
+/// The 74HC138 decode: A7 = 0 enables it, A6..A4 pick the block, A3..A0 the register.
+#[inline(always)]
+fn decode(port: u16) -> Option<(Dev, u8)> {
+    let p = port as u8;
+    if p & 0x80 != 0 {
+        return None;
+    }
+    BLOCKS[(p >> 4) as usize].map(|d| (d, p & 0x0F))
 }
 
 /// CTRL.START of the sonar controller.
@@ -227,7 +267,7 @@ impl<S: Surroundings> Bus for LearnerBus<'_, S> {
         // RETI is ED 4D in two opcode fetches: the daisy chain ends the service it sees.
         if hw.last_fetch_was_ed && op == 0x4D {
             hw.intc.reti();
-            hw.invalidate_int();
+            hw.int_level = hw.intc.int_line();
         }
         hw.last_fetch_was_ed = op == 0xED;
         hw.record(t, Cycle::Fetch, addr, op);
@@ -266,7 +306,7 @@ impl<S: Surroundings> Bus for LearnerBus<'_, S> {
         let hw = &mut *self.hw;
         hw.sync_devices(t.0);
         let v = hw.intc.acknowledge();
-        hw.invalidate_int();
+        hw.int_level = hw.intc.int_line();
         hw.record(t, Cycle::IntAck, 0, v);
         v
     }
@@ -333,5 +373,21 @@ impl LearningRobot {
     pub fn wheel_speeds_mm_s(&mut self) -> (f64, f64) {
         self.hw.motors.advance_to(self.cpu.t.0);
         self.hw.motors.wheel_speeds_mm_s()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robo80_peripherals::portmap::{decode_port, LEARNER_PORTS};
+
+    #[test]
+    fn the_fast_decoder_agrees_with_the_port_map_table() {
+        for port in 0..=0xFFu16 {
+            let fast = decode(port).map(|(d, o)| (format!("{d:?}").to_lowercase(), o));
+            let table = decode_port(port as u8).map(|(b, o)| (b.device.to_string(), o));
+            assert_eq!(fast, table, "port {port:#04x}");
+        }
+        assert_eq!(LEARNER_PORTS.len(), BLOCKS.iter().flatten().count());
     }
 }
