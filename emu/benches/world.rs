@@ -23,9 +23,19 @@ fn world(c: &mut Criterion) {
     });
     let ir = IrParams::default();
     c.bench_function("ir_link (paper set-up)", |b| b.iter(|| black_box(w.ir_link(0, 1, &ir))));
-    let mut moving = w.clone();
-    c.bench_function("step_robot 1 ms at 1 m/s, turning", |b| {
-        b.iter(|| moving.step_robot(0, black_box(WheelSpeeds::new(1000.0, 900.0)), 0.001))
+    // Free: spinning in place at the arena centre (never touches anything).
+    let mut free = Scenario::paper().world();
+    c.bench_function("step_robot 1 ms, free (spinning at 1 m/s wheel speed)", |b| {
+        b.iter(|| free.step_robot(0, black_box(WheelSpeeds::new(-1000.0, 1000.0)), 0.001))
+    });
+    // Blocked: pushing against the wall (a contact search every step).
+    let mut pushing = Scenario::paper().world();
+    for _ in 0..2000 {
+        pushing.step_robot(0, WheelSpeeds::new(1000.0, 1000.0), 0.001);
+    }
+    assert!(pushing.robots[0].in_contact);
+    c.bench_function("step_robot 1 ms, blocked (pushing on a wall)", |b| {
+        b.iter(|| pushing.step_robot(0, black_box(WheelSpeeds::new(1000.0, 1000.0)), 0.001))
     });
     let mut ge = GilbertElliott::default();
     let mut rng = Pcg64::seed_from_u64(1);

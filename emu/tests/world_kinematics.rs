@@ -177,3 +177,27 @@ fn broken_speeds_leave_the_robot_where_it_is() {
         assert_eq!(w.robots[r].pose, Pose::from_degrees(-1000.0, 0.0, 0.0));
     }
 }
+
+#[test]
+fn a_robot_placed_overlapping_moves_freely_until_clear() {
+    // A post (r = 20) at (50, 0) stands inside the footprint (x from -30 to 100). Backing
+    // 200 mm is free; driving forward again, the nose stops at the post's face x = 30, so
+    // the axle at -70.
+    let mut w = rect_world(2000.0, 2000.0);
+    w.obstacles.push(Obstacle::Cylinder {
+        centre: DVec2::new(50.0, 0.0),
+        radius_mm: 20.0,
+        height_mm: 120.0,
+    });
+    let r = w.add_robot(C, Pose::default(), 0);
+    for _ in 0..100 {
+        w.step_robot(r, WheelSpeeds::new(-200.0, -200.0), 0.01);
+    }
+    assert!((w.robots[r].pose.x_mm + 200.0).abs() < 1e-9, "{:?}", w.robots[r].pose);
+    assert_eq!(w.robots[r].collisions, 0);
+    for _ in 0..100 {
+        w.step_robot(r, WheelSpeeds::new(500.0, 500.0), 0.01);
+    }
+    assert!((w.robots[r].pose.x_mm + 70.0).abs() < 0.01, "{:?}", w.robots[r].pose);
+    assert_eq!(w.robots[r].collisions, 1);
+}

@@ -215,12 +215,13 @@ impl World {
         }
         let n = (travel / MAX_SUBSTEP_TRAVEL_MM).ceil().clamp(1.0, f64::from(MAX_SUBSTEPS)) as u32;
         let sub_dt = dt_s / f64::from(n);
-        let start_clear = self.obstruction(index, self.robots[index].pose).is_none();
         let mut pose = self.robots[index].pose;
         let mut blocked = false;
         for _ in 0..n {
             let next = chassis.integrate(pose, w, sub_dt);
-            if !start_clear || self.obstruction(index, next).is_none() {
+            // Blocked, unless already overlapping at the sub-step's start (a robot placed
+            // in a wall moves freely until clear); that rare case is checked only here.
+            if self.obstruction(index, next).is_none() || self.obstruction(index, pose).is_some() {
                 self.robots[index].distance_mm += next.position().distance(pose.position());
                 pose = next;
                 continue;
