@@ -41,3 +41,16 @@ fn boot_stub_clears_ram_marks_boot_done_and_halts_on_the_core() {
     assert!(!cpu.regs.iff1);
     assert_eq!(cpu.regs.pc, firmware::boot_symbol("idle").unwrap() as u16 + 1);
 }
+
+#[test]
+fn boot_rom_disassembles_with_its_symbols_and_reassembles_identically() {
+    let names = |a: u16| {
+        firmware::BOOT_SYMBOLS.iter().find(|(_, v)| *v == a as i64).map(|(n, _)| n.to_string())
+    };
+    let src = robo80_rom::to_source(firmware::BOOT_ROM, 0, &names);
+    assert!(src.contains("ROM_START:") && src.contains("LD HL,RAM_SIZE"), "{src}");
+    let again =
+        robo80_rom::assemble_source("boot.dis.asm", &src, &robo80_rom::MemLoader::default())
+            .unwrap_or_else(|e| panic!("{src}\n{}", e.render()));
+    assert_eq!(again.rom.image, firmware::BOOT_ROM);
+}

@@ -319,17 +319,48 @@ pub fn disassemble(mem: &[u8], org: u16, labels: Labels<'_>) -> Vec<DisLine> {
     out
 }
 
-/// Disassembly as assembler source: `ORG`, optional label lines, and each instruction with its
-/// address and bytes as a comment.
+/// A name the assembler reads back as that symbol (not a register or condition).
+fn usable_name(name: &str) -> bool {
+    let reserved = crate::syntax::is_reserved(name)
+        || ["NZ", "Z", "NC", "C", "PO", "PE", "P", "M"]
+            .iter()
+            .any(|c| c.eq_ignore_ascii_case(name));
+    !reserved && crate::expr::ident(name).is_ok_and(|(rest, _)| rest.is_empty())
+}
+
+/// Disassembly as assembler source: `ORG`, label lines where a symbol names an instruction's
+/// address, `EQU` lines (before the code) for symbols used as operands that name no
+/// instruction start, and each instruction with its address and bytes as a comment. Names
+/// that the assembler would read as registers or conditions are left out.
 pub fn to_source(mem: &[u8], org: u16, labels: Labels<'_>) -> String {
+    use std::cell::RefCell;
+    use std::collections::BTreeMap;
     use std::fmt::Write;
-    let mut s = format!("        ORG 0x{org:04X}\n");
-    for line in disassemble(mem, org, labels) {
-        if let Some(name) = labels(line.addr) {
-            let _ = writeln!(s, "{name}:");
+    let named = |a: u16| labels(a).filter(|n| usable_name(n));
+    let used: RefCell<BTreeMap<String, u16>> = RefCell::new(BTreeMap::new());
+    let recording = |a: u16| {
+        let n = named(a)?;
+        used.borrow_mut().insert(n.clone(), a);
+        Some(n)
+    };
+    let lines = disassemble(mem, org, &recording);
+    let mut body = String::new();
+    let mut placed = std::collections::BTreeSet::new();
+    for line in &lines {
+        if let Some(name) = named(line.addr) {
+            let _ = writeln!(body, "{name}:");
+            placed.insert(name);
         }
         let hex: Vec<String> = line.bytes.iter().map(|b| format!("{b:02X}")).collect();
-        let _ = writeln!(s, "        {:<24}; {:04X}  {}", line.text, line.addr, hex.join(" "));
+        let _ = writeln!(body, "        {:<24}; {:04X}  {}", line.text, line.addr, hex.join(" "));
     }
+    let mut s = String::new();
+    for (name, addr) in used.borrow().iter() {
+        if !placed.contains(name) {
+            let _ = writeln!(s, "{name} EQU 0x{addr:04X}");
+        }
+    }
+    let _ = writeln!(s, "        ORG 0x{org:04X}");
+    s.push_str(&body);
     s
 }

@@ -73,3 +73,22 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn labelled_disassembly_reassembles_even_when_symbols_point_outside_or_inside_code() {
+    // LD HL,8000h ; JP 0003h ; CALL 0002h (inside the LD) ; a symbol named like a register.
+    let bytes = [0x21, 0x00, 0x80, 0xC3, 0x03, 0x00, 0xCD, 0x02, 0x00, 0xC3, 0x09, 0x00];
+    let names = |a: u16| match a {
+        0x8000 => Some("RAM_START".to_string()),
+        0x0003 => Some("here".to_string()),
+        0x0002 => Some("mid".to_string()),
+        0x0009 => Some("C".to_string()),
+        _ => None,
+    };
+    let src = to_source(&bytes, 0, &names);
+    assert!(src.contains("RAM_START EQU 0x8000"), "{src}");
+    assert!(src.contains("mid EQU 0x0002"), "{src}");
+    assert!(src.contains("here:\n"), "{src}");
+    assert!(src.contains("JP 0x0009"), "{src}");
+    assert_eq!(asm(&src), bytes);
+}
