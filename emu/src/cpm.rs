@@ -224,6 +224,26 @@ mod tests {
         assert!(err.to_string().starts_with("/nonexistent/robo80/x.com: cannot read"));
     }
 
+    struct Broken;
+    impl Write for Broken {
+        fn write(&mut self, _: &[u8]) -> io::Result<usize> {
+            Err(io::Error::new(io::ErrorKind::BrokenPipe, "closed"))
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn an_output_that_fails_is_a_typed_error() {
+        // LD C,2; LD E,'x'; CALL 5; JP 0
+        let program = [0x0E, 0x02, 0x1E, b'x', 0xCD, 0x05, 0x00, 0xC3, 0x00, 0x00];
+        let mut m = CpmMachine::new(&program, Path::new("t.com")).unwrap();
+        let err = m.run(&mut Broken, None).expect_err("the write fails");
+        assert!(matches!(err, CpmError::Output(_)));
+        assert_eq!(err.to_string(), "cannot write the program's output: closed");
+    }
+
     #[test]
     fn the_memory_layout_is_the_documented_one() {
         let m = CpmMachine::new(&[0x3E, 0x01], Path::new("t.com")).unwrap();
