@@ -69,8 +69,8 @@ fn forms(mn: &str) -> &'static str {
         "BIT" => "b,r | b,(HL) | b,(IX+d) with b in 0..7",
         "SET" | "RES" => "b,r | b,(HL) | b,(IX+d) | b,(IX+d),r with b in 0..7",
         "JP" => "nn | cc,nn | (HL) | (IX) | (IY)",
-        "JR" => "e | NZ,e | Z,e | NC,e | C,e",
-        "DJNZ" => "e",
+        "JR" => "target | NZ,target | Z,target | NC,target | C,target",
+        "DJNZ" => "target",
         "CALL" => "nn | cc,nn",
         "RET" => "no operand | cc",
         "RST" => "one of 0, 8, 10h, 18h, 20h, 28h, 30h, 38h",
@@ -303,6 +303,17 @@ impl Enc<'_> {
     fn run(&mut self) -> Res {
         let mn = self.mn;
         let o: Vec<&Operand> = self.ops.iter().map(|o| &o.kind).collect();
+        // `JP NZ` (a condition and no target) would otherwise read NZ as a symbol.
+        if let ([c], "JP" | "JR" | "CALL") = (o.as_slice(), mn) {
+            if cond(c).is_some() && !matches!(c, Operand::R8(_)) {
+                return Err(EncError {
+                    span: self.ops[0].span.clone(),
+                    msg: format!(
+                        "this is a condition; expected `{mn} condition,target` or `{mn} target`"
+                    ),
+                });
+            }
+        }
         if let Some(b) = implied(mn) {
             return if o.is_empty() { Ok(bytes(b)) } else { Err(self.fail()) };
         }
