@@ -160,3 +160,19 @@ fn a_wall_touching_the_nose_gives_a_finite_echo() {
     assert!((e[0].range_mm - 1.0).abs() < 1e-6, "{e:?}");
     assert!((e[0].amplitude - 50.85).abs() < 0.05, "{e:?}");
 }
+
+proptest::proptest! {
+    /// From any point on the ellipse's major axis, facing either vertex, the vertex is a
+    /// specular point (its normal lies along the axis): the echo is at the distance to it.
+    #[test]
+    fn ellipse_vertex_echo_from_anywhere_on_the_axis(axle in -740.0f64..740.0, backwards: bool) {
+        let mut w = World::paper_arenas();
+        let heading = if backwards { std::f64::consts::PI } else { 0.0 };
+        let r = w.add_robot(Chassis::LEARNING, Pose::new(-1000.0 + axle, 0.0, heading), 0);
+        let e = profile(&w, r, &Transducer::learning_robot()[0]);
+        // Transducer 100 mm ahead of the axle; the vertex 900 mm from the centre.
+        let expect = if backwards { 900.0 + axle - 100.0 } else { 900.0 - axle - 100.0 };
+        let s = strongest(&e);
+        proptest::prop_assert!((s.range_mm - expect).abs() < 1.0, "{:?} vs {}", e, expect);
+    }
+}
