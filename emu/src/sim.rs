@@ -26,6 +26,7 @@ use crate::time::Tstates;
 use crate::world::{self, GilbertElliott, IrParams, SonarParams, Transducer, WheelSpeeds, World};
 use rand_pcg::Pcg32;
 use robo80_peripherals::sonar::acoustics::{WALL_REF_MM, WALL_REF_MV};
+use robo80_peripherals::ir::IrBit;
 use robo80_peripherals::sonar::{Echo, EchoProfile, SonarSet};
 use robo80_peripherals::Device;
 use serde::{Deserialize, Serialize};
@@ -75,7 +76,12 @@ pub struct SimRobot {
     pub transducers: Vec<Transducer>,
     /// The firmware's symbols (name -> address), for reading its variables.
     pub symbols: BTreeMap<String, u16>,
+    /// The infrared bits this robot keyed, oldest first (the first [`IR_LOG_BITS`]).
+    pub ir_tx_log: Vec<IrBit>,
 }
+
+/// Bits kept in each robot's infrared transmit log (about 100 s of continuous sending).
+pub const IR_LOG_BITS: usize = 120_000;
 
 impl SimRobot {
     /// A 16-bit little-endian firmware variable by name (learning robots only).
@@ -226,6 +232,7 @@ impl Sim {
                         machine: Machine::Learning(Box::new(LearningRobot::new(&image, cfg).map_err(board)?)),
                         transducers: Transducer::learning_robot().to_vec(),
                         symbols,
+                        ir_tx_log: Vec::new(),
                     }
                 }
                 RobotKind::Dwarf => {
@@ -236,6 +243,7 @@ impl Sim {
                         machine: Machine::Dwarf(Box::new(SevenDwarf::new(&image, spec.mode, seed).map_err(board)?)),
                         transducers: Transducer::dwarf().to_vec(),
                         symbols,
+                        ir_tx_log: Vec::new(),
                     }
                 }
             };
@@ -332,6 +340,9 @@ impl Sim {
             if bits.is_empty() {
                 continue;
             }
+            let log = &mut self.robots[tx].ir_tx_log;
+            let room = IR_LOG_BITS.saturating_sub(log.len());
+            log.extend(bits.iter().take(room));
             for li in 0..self.links.len() {
                 if self.links[li].tx != tx {
                     continue;
