@@ -105,3 +105,98 @@ fn corpus_matches_reference_assemblers_byte_for_byte() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// A small deterministic generator (xorshift64*), so the programs are the same every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+}
+
+/// Documented, canonical instructions with random operands, as robo80's disassembler spells
+/// them; relative jumps rewritten as `$+n` so they stay valid wherever they land.
+fn random_program(rng: &mut Rng, lines: usize) -> String {
+    // From 100h, so that no backward jump reaches below address 0 (pasmo rejects those).
+    let mut src = String::from("        org 100h\n");
+    let mut n = 0;
+    while n < lines {
+        let bytes: Vec<u8> = (0..4).map(|_| rng.next() as u8).collect();
+        let (len, text) = robo80_rom::decode(&bytes, 0, &robo80_rom::disasm::no_labels);
+        let undocumented = ["IXH", "IXL", "IYH", "IYL", "SLL", "IN F,", "OUT (C),0"]
+            .iter()
+            .any(|u| text.contains(u))
+            || (bytes[0] & 0xDF == 0xDD && bytes[1] == 0xCB && bytes[3] & 7 != 6);
+        if text.starts_with("DB ") || undocumented {
+            continue;
+        }
+        let text = if text.starts_with("JR") || text.starts_with("DJNZ") {
+            let e = bytes[len - 1] as i8 as i32 + 2;
+            let cut = text.rfind([' ', ',']).map_or(0, |k| k + 1);
+            format!("{}$+({e})", &text[..cut])
+        } else {
+            text
+        };
+        src.push_str(&format!("        {text}\n"));
+        n += 1;
+    }
+    src
+}
+
+#[test]
+fn random_programs_match_reference_assemblers_byte_for_byte() {
+    let require = std::env::var("ROBO80_REQUIRE_DATA").is_ok_and(|v| v == "1");
+    let tools: Vec<&str> = ["pasmo", "z80asm"].into_iter().filter(|t| on_path(t)).collect();
+    if tools.len() < 2 {
+        println!("asm compat: SKIPPED random programs (pasmo and z80asm not both on PATH)");
+        assert!(!require, "ROBO80_REQUIRE_DATA=1 but pasmo/z80asm are missing");
+        return;
+    }
+    let scratch = std::env::temp_dir().join(format!("robo80-asm-random-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).unwrap();
+    let mut rng = Rng(0x5EED_1998);
+    let mut failures = Vec::new();
+    let programs = 50;
+    for p in 0..programs {
+        let src = random_program(&mut rng, 200);
+        let file = scratch.join(format!("random{p}.asm"));
+        std::fs::write(&file, &src).unwrap();
+        let ours = robo80_rom::assemble_file(&file).map(|a| a.rom.image).map_err(|e| e.render());
+        for tool in &tools {
+            let out = scratch.join(format!("random{p}.{tool}.bin"));
+            let mut cmd = Command::new(tool);
+            if *tool == "pasmo" {
+                cmd.arg(&file).arg(&out);
+            } else {
+                cmd.arg("-o").arg(&out).arg(&file);
+            }
+            let o = cmd.output().expect("run reference");
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            let theirs =
+                (o.status.success() && !stderr.contains("error") && !stderr.contains("ERROR"))
+                    .then(|| std::fs::read(&out).ok())
+                    .flatten();
+            match (&ours, theirs) {
+                (Ok(a), Some(b)) if *a == b => {}
+                (Ok(a), Some(b)) => {
+                    let at = a.iter().zip(&b).position(|(x, y)| x != y).unwrap_or(0);
+                    failures.push(format!("random{p}: robo80 and {tool} differ at {at:#06X}"));
+                }
+                (Err(e), _) => failures.push(format!("random{p}: robo80 rejected it:\n{e}")),
+                (Ok(_), None) => failures.push(format!("random{p}: {tool} rejected it:\n{stderr}")),
+            }
+        }
+    }
+    if failures.is_empty() {
+        let _ = std::fs::remove_dir_all(&scratch);
+    }
+    println!(
+        "asm compat: {programs} random programs of 200 instructions identical with {}",
+        tools.join(" and ")
+    );
+    assert!(failures.is_empty(), "(kept in {})\n{}", scratch.display(), failures.join("\n"));
+}

@@ -132,6 +132,16 @@ fn passes_repeat_until_labels_settle() {
     let a = asm("w equ x+1\nx equ y+1\ny equ z+1\nz equ 5\n db w\n");
     assert_eq!(a.rom.image, [8]);
     // A label whose value flips every pass never settles: reported, not looped forever.
-    let e = assemble_source("osc.asm", " org 0\n ds n\nlab:\nn equ 1-(lab&1)\n", &MemLoader::default()).unwrap_err();
+    let e =
+        assemble_source("osc.asm", " org 0\n ds n\nlab:\nn equ 1-(lab&1)\n", &MemLoader::default())
+            .unwrap_err();
     assert!(e.render().contains("did not settle"), "{}", e.render());
+}
+
+#[test]
+fn relative_jumps_below_zero_wrap_like_the_cpu() {
+    // JR at 0000h to $-10: e = -10 - 2 = -12 = F4h; the CPU's PC wraps to FFF6h. (pasmo
+    // rejects a target below 0; the disassembler prints such jumps as `$-n`, so robo80 takes
+    // them.)
+    assert_eq!(asm(" org 0\n jr $-10\n").rom.image, [0x18, 0xF4]);
 }
