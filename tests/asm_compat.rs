@@ -118,26 +118,44 @@ impl Rng {
     }
 }
 
-/// Documented, canonical instructions with random operands, as robo80's disassembler spells
-/// them; relative jumps rewritten as `$+n` so they stay valid wherever they land.
-fn random_program(rng: &mut Rng, lines: usize) -> String {
+/// Which instruction forms a reference accepts, and how it spells them.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Dialect {
+    /// Documented forms only: both references.
+    Common,
+    /// Plus IXH/IXL/IYH/IYL and SLL.
+    Pasmo,
+    /// Plus SLI (for SLL), IN F,(C) and OUT (C),0.
+    Z80asm,
+}
+
+/// Canonical instructions with random operands, as robo80's disassembler spells them;
+/// relative jumps rewritten as `$+n` so they stay valid wherever they land.
+fn random_program(rng: &mut Rng, lines: usize, dialect: Dialect) -> String {
     // From 100h, so that no backward jump reaches below address 0 (pasmo rejects those).
     let mut src = String::from("        org 100h\n");
     let mut n = 0;
     while n < lines {
         let bytes: Vec<u8> = (0..4).map(|_| rng.next() as u8).collect();
         let (len, text) = robo80_rom::decode(&bytes, 0, &robo80_rom::disasm::no_labels);
-        let undocumented = ["IXH", "IXL", "IYH", "IYL", "SLL", "IN F,", "OUT (C),0"]
-            .iter()
-            .any(|u| text.contains(u))
-            || (bytes[0] & 0xDF == 0xDD && bytes[1] == 0xCB && bytes[3] & 7 != 6);
-        if text.starts_with("DB ") || undocumented {
+        let halves = ["IXH", "IXL", "IYH", "IYL"].iter().any(|u| text.contains(u));
+        let sll = text.starts_with("SLL");
+        let in_out = text == "IN F,(C)" || text == "OUT (C),0";
+        let ddcb_copy = bytes[0] & 0xDF == 0xDD && bytes[1] == 0xCB && bytes[3] & 7 != 6;
+        let accepted = match dialect {
+            Dialect::Common => !(halves || sll || in_out || ddcb_copy),
+            Dialect::Pasmo => !(in_out || ddcb_copy),
+            Dialect::Z80asm => !(halves || ddcb_copy),
+        };
+        if text.starts_with("DB ") || !accepted {
             continue;
         }
         let text = if text.starts_with("JR") || text.starts_with("DJNZ") {
             let e = bytes[len - 1] as i8 as i32 + 2;
             let cut = text.rfind([' ', ',']).map_or(0, |k| k + 1);
             format!("{}$+({e})", &text[..cut])
+        } else if sll && dialect == Dialect::Z80asm {
+            text.replacen("SLL", "SLI", 1)
         } else {
             text
         };
@@ -161,33 +179,43 @@ fn random_programs_match_reference_assemblers_byte_for_byte() {
     let mut rng = Rng(0x5EED_1998);
     let mut failures = Vec::new();
     let programs = 50;
-    for p in 0..programs {
-        let src = random_program(&mut rng, 200);
-        let file = scratch.join(format!("random{p}.asm"));
-        std::fs::write(&file, &src).unwrap();
-        let ours = robo80_rom::assemble_file(&file).map(|a| a.rom.image).map_err(|e| e.render());
-        for tool in &tools {
-            let out = scratch.join(format!("random{p}.{tool}.bin"));
-            let mut cmd = Command::new(tool);
-            if *tool == "pasmo" {
-                cmd.arg(&file).arg(&out);
-            } else {
-                cmd.arg("-o").arg(&out).arg(&file);
-            }
-            let o = cmd.output().expect("run reference");
-            let stderr = String::from_utf8_lossy(&o.stderr);
-            let theirs =
-                (o.status.success() && !stderr.contains("error") && !stderr.contains("ERROR"))
-                    .then(|| std::fs::read(&out).ok())
-                    .flatten();
-            match (&ours, theirs) {
-                (Ok(a), Some(b)) if *a == b => {}
-                (Ok(a), Some(b)) => {
-                    let at = a.iter().zip(&b).position(|(x, y)| x != y).unwrap_or(0);
-                    failures.push(format!("random{p}: robo80 and {tool} differ at {at:#06X}"));
+    let runs = [
+        (Dialect::Common, vec!["pasmo", "z80asm"]),
+        (Dialect::Pasmo, vec!["pasmo"]),
+        (Dialect::Z80asm, vec!["z80asm"]),
+    ];
+    for (dialect, tools) in &runs {
+        for p in 0..programs {
+            let src = random_program(&mut rng, 200, *dialect);
+            let name = format!("random-{dialect:?}-{p}");
+            let file = scratch.join(format!("{name}.asm"));
+            std::fs::write(&file, &src).unwrap();
+            let ours =
+                robo80_rom::assemble_file(&file).map(|a| a.rom.image).map_err(|e| e.render());
+            for tool in tools {
+                let out = scratch.join(format!("{name}.{tool}.bin"));
+                let mut cmd = Command::new(tool);
+                if *tool == "pasmo" {
+                    cmd.arg(&file).arg(&out);
+                } else {
+                    cmd.arg("-o").arg(&out).arg(&file);
                 }
-                (Err(e), _) => failures.push(format!("random{p}: robo80 rejected it:\n{e}")),
-                (Ok(_), None) => failures.push(format!("random{p}: {tool} rejected it:\n{stderr}")),
+                let o = cmd.output().expect("run reference");
+                let stderr = String::from_utf8_lossy(&o.stderr);
+                let clean =
+                    o.status.success() && !stderr.contains("error") && !stderr.contains("ERROR");
+                let theirs = clean.then(|| std::fs::read(&out).ok()).flatten();
+                match (&ours, theirs) {
+                    (Ok(a), Some(b)) if *a == b => {}
+                    (Ok(a), Some(b)) => {
+                        let at = a.iter().zip(&b).position(|(x, y)| x != y).unwrap_or(0);
+                        failures.push(format!("{name}: robo80 and {tool} differ at {at:#06X}"));
+                    }
+                    (Err(e), _) => failures.push(format!("{name}: robo80 rejected it:\n{e}")),
+                    (Ok(_), None) => {
+                        failures.push(format!("{name}: {tool} rejected it:\n{stderr}"))
+                    }
+                }
             }
         }
     }
@@ -195,8 +223,8 @@ fn random_programs_match_reference_assemblers_byte_for_byte() {
         let _ = std::fs::remove_dir_all(&scratch);
     }
     println!(
-        "asm compat: {programs} random programs of 200 instructions identical with {}",
-        tools.join(" and ")
+        "asm compat: {} random programs of 200 instructions: {programs} documented-only vs pasmo and z80asm, {programs} with pasmo's undocumented forms vs pasmo, {programs} with z80asm's vs z80asm",
+        3 * programs
     );
     assert!(failures.is_empty(), "(kept in {})\n{}", scratch.display(), failures.join("\n"));
 }
