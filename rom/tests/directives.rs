@@ -145,3 +145,17 @@ fn relative_jumps_below_zero_wrap_like_the_cpu() {
     // them.)
     assert_eq!(asm(" org 0\n jr $-10\n").rom.image, [0x18, 0xF4]);
 }
+
+#[test]
+fn listing_shows_macro_expansions_continuations_and_elided_fills() {
+    let a = asm("two macro v\n db v,v\n endm\n org 0\n two 7\n db 1,2,3,4,5,6\n ds 40,0EEh\n");
+    let text = a.rom.listing_text();
+    let lines: Vec<&str> = text.lines().collect();
+    // The expansion's line is marked `+` and shows its bytes.
+    assert!(lines.iter().any(|l| l.contains("+ 0000  07 07")), "{text}");
+    // Six bytes at 0002h: four on the first row, two on a continuation row at 0006h.
+    assert!(lines.iter().any(|l| l.contains("0002  01 02 03 04") && l.ends_with("db 1,2,3,4,5,6")), "{text}");
+    assert!(lines.iter().any(|l| l.trim() == "0006  05 06"), "{text}");
+    // 40 fill bytes: the first four, then one elision row.
+    assert!(lines.iter().any(|l| l.contains("(36 more bytes of EE)")), "{text}");
+}
