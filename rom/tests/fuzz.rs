@@ -98,6 +98,19 @@ const TOKENS: &[&str] = &[
     "\t",
 ];
 
+const MNEMONICS: &[&str] = &[
+    "ld", "add", "adc", "sub", "sbc", "and", "xor", "or", "cp", "inc", "dec", "rlc", "sll", "sli",
+    "bit", "set", "res", "jp", "jr", "djnz", "call", "ret", "rst", "im", "push", "pop", "ex", "in",
+    "out", "nop", "halt", "db", "dw", "ds", "org", "align", "equ", "defl", "if", "endif", "assert",
+    "neg",
+];
+const OPERANDS: &[&str] = &[
+    "a", "b", "c", "h", "l", "i", "r", "f", "ixh", "iyl", "bc", "de", "hl", "sp", "af", "af'",
+    "ix", "iy", "(hl)", "(bc)", "(sp)", "(c)", "(ix)", "(ix+5)", "(iy-128)", "(ix+200)", "(5)",
+    "(5)+1", "0", "7", "8", "38h", "255", "256", "-129", "65535", "nz", "z", "nc", "po", "m",
+    "lbl", ".loc", "$", "$+2", "lbl-$", "'x'", "\"str\"", "1/0", "~0", "high lbl", "(1+2", "",
+];
+
 fn loader() -> MemLoader {
     let mut l = MemLoader::default();
     l.0.insert("x.asm".into(), b" include \"x.asm\"\n db 1\n".to_vec());
@@ -132,6 +145,27 @@ proptest! {
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
         check(&String::from_utf8_lossy(&bytes))?;
+    }
+
+    #[test]
+    fn instruction_shaped_lines_never_panic(
+        lines in proptest::collection::vec(
+            (any::<bool>(), 0..MNEMONICS.len(), proptest::collection::vec(0..OPERANDS.len(), 0..4)),
+            1..40,
+        )
+    ) {
+        let mut src = String::from(" org 100h\n");
+        for (labelled, m, ops) in &lines {
+            if *labelled {
+                src.push_str("lbl");
+                src.push_str(&src.len().to_string());
+                src.push(':');
+            }
+            let ops: Vec<&str> = ops.iter().map(|&o| OPERANDS[o]).collect();
+            src.push_str(&format!(" {} {}\n", MNEMONICS[*m], ops.join(",")));
+        }
+        src.push_str("lbl: nop\n.loc: nop\n");
+        check(&src)?;
     }
 
     #[test]
