@@ -96,3 +96,15 @@ fn image_too_large_for_size_is_an_error() {
     assert!(String::from_utf8(err).unwrap().contains("larger than the requested size"));
     assert!(!d.join("big.bin").exists());
 }
+
+#[test]
+fn an_output_that_is_the_source_is_refused() {
+    let d = scratch("same");
+    let src = d.join("prog.bin");
+    std::fs::write(&src, " nop\n").unwrap();
+    let mut err = Vec::new();
+    // The default output of prog.bin would be prog.bin itself.
+    assert!(asm::execute(&args(src.clone()), &mut err).is_err());
+    assert!(String::from_utf8(err).unwrap().contains("refusing to overwrite"));
+    assert_eq!(std::fs::read(&src).unwrap(), b" nop\n");
+}

@@ -83,6 +83,16 @@ pub fn execute(args: &AsmArgs, err: &mut dyn Write) -> Result<(), ()> {
     if let Some(p) = &args.symbols {
         files.push((p.clone(), asm.rom.symbols_text().into_bytes()));
     }
+    let same_as_src = |p: &Path| match (std::fs::canonicalize(p), std::fs::canonicalize(&args.src))
+    {
+        (Ok(a), Ok(b)) => a == b,
+        _ => p == args.src,
+    };
+    if let Some((p, _)) = files.iter().find(|(p, _)| same_as_src(p)) {
+        let _ =
+            writeln!(err, "error: {} is the source file; refusing to overwrite it", p.display());
+        return Err(());
+    }
     write_all_or_nothing(&files).map_err(|e| {
         let _ = writeln!(err, "error: {e}");
     })
