@@ -44,15 +44,23 @@ impl Default for Limits {
 
 /// Where INCLUDE and INCBIN files come from.
 pub trait Loader {
-    fn load(&self, path: &str) -> Result<Vec<u8>, String>;
+    /// The file's bytes; a file longer than `max_bytes` is an error (and is not read whole).
+    fn load(&self, path: &str, max_bytes: usize) -> Result<Vec<u8>, String>;
 }
 
 /// Reads files from the file system.
 pub struct FsLoader;
 
 impl Loader for FsLoader {
-    fn load(&self, path: &str) -> Result<Vec<u8>, String> {
-        std::fs::read(path).map_err(|e| e.to_string())
+    fn load(&self, path: &str, max_bytes: usize) -> Result<Vec<u8>, String> {
+        use std::io::Read;
+        let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+        let mut bytes = Vec::new();
+        file.take(max_bytes as u64 + 1).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+        if bytes.len() > max_bytes {
+            return Err(format!("file is larger than {max_bytes} bytes"));
+        }
+        Ok(bytes)
     }
 }
 
@@ -61,8 +69,12 @@ impl Loader for FsLoader {
 pub struct MemLoader(pub BTreeMap<String, Vec<u8>>);
 
 impl Loader for MemLoader {
-    fn load(&self, path: &str) -> Result<Vec<u8>, String> {
-        self.0.get(path).cloned().ok_or_else(|| "no such file".to_string())
+    fn load(&self, path: &str, max_bytes: usize) -> Result<Vec<u8>, String> {
+        let bytes = self.0.get(path).ok_or_else(|| "no such file".to_string())?;
+        if bytes.len() > max_bytes {
+            return Err(format!("file is larger than {max_bytes} bytes"));
+        }
+        Ok(bytes.clone())
     }
 }
 
@@ -137,10 +149,7 @@ impl Ctx<'_> {
         if let Some(&id) = self.by_path.get(path) {
             return Ok(id);
         }
-        let bytes = self.loader.load(path)?;
-        if bytes.len() > self.limits.max_file_bytes {
-            return Err(format!("file is larger than {} bytes", self.limits.max_file_bytes));
-        }
+        let bytes = self.loader.load(path, self.limits.max_file_bytes)?;
         let id = self.files.len();
         self.files.push(SourceFile {
             name: path.to_string(),
@@ -881,13 +890,16 @@ impl<'c, 'l> Pass<'c, 'l> {
                 }
                 let path = self.resolve_path(line, &name);
                 if op == "INCBIN" {
-                    match self.ctx.loader.load(&path) {
-                        Ok(bytes) if bytes.len() <= 0x10000 => {
+                    match self.ctx.loader.load(&path, 0x10000) {
+                        Ok(bytes) => {
                             self.emit(line, args_span, &bytes);
                             self.list(line, Some(start), bytes);
                         }
-                        Ok(_) => self.error(line, args_span, format!("`{path}` is larger than the 64 KiB address space; expected a smaller file")),
-                        Err(e) => self.error(line, args_span, format!("cannot read `{path}`: {e}; expected a readable file")),
+                        Err(e) => self.error(
+                            line,
+                            args_span,
+                            format!("cannot read `{path}`: {e}; expected a readable file"),
+                        ),
                     }
                     return;
                 }

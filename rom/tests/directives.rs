@@ -154,8 +154,19 @@ fn listing_shows_macro_expansions_continuations_and_elided_fills() {
     // The expansion's line is marked `+` and shows its bytes.
     assert!(lines.iter().any(|l| l.contains("+ 0000  07 07")), "{text}");
     // Six bytes at 0002h: four on the first row, two on a continuation row at 0006h.
-    assert!(lines.iter().any(|l| l.contains("0002  01 02 03 04") && l.ends_with("db 1,2,3,4,5,6")), "{text}");
+    assert!(
+        lines.iter().any(|l| l.contains("0002  01 02 03 04") && l.ends_with("db 1,2,3,4,5,6")),
+        "{text}"
+    );
     assert!(lines.iter().any(|l| l.trim() == "0006  05 06"), "{text}");
     // 40 fill bytes: the first four, then one elision row.
     assert!(lines.iter().any(|l| l.contains("(36 more bytes of EE)")), "{text}");
+}
+
+#[test]
+fn incbin_larger_than_the_address_space_is_refused() {
+    let mut l = MemLoader::default();
+    l.0.insert("big.bin".into(), vec![0; 0x10001]);
+    let e = assemble_source("m.asm", " incbin \"big.bin\"\n", &l).unwrap_err();
+    assert!(e.render().contains("larger than 65536 bytes"), "{}", e.render());
 }
