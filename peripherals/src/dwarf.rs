@@ -213,7 +213,7 @@ impl DwarfSonar {
         let last_due = self.now_t.checked_sub(LATCH_OFFSET_T).map(|t| t / CYCLE_T);
         if let Some(last) = last_due {
             if last >= self.cycle {
-                self.cycle = self.cycle.max(last.saturating_sub(1000));
+                self.cycle = self.cycle.max(last);
             }
         }
         while Self::latch_t(self.cycle) <= self.now_t {

@@ -140,3 +140,15 @@ fn dwarf_nibble_drives_the_same_motor() {
     m.advance_to(4 * SECOND_T);
     assert_eq!(m.wheel_speed_mm_s(), 0.0);
 }
+
+#[test]
+fn a_long_jump_keeps_the_travel() {
+    // 100 s at full forward from rest: travel = 997.8 * (100 - 0.04057) = 99,739.5 mm. The
+    // jump skips whole PWM periods of settled motion; the result must match the hand value.
+    let mut d = nominal();
+    d.write(MotorDriver::LEFT, FWD | 15, 0);
+    d.advance_to(100 * SECOND_T);
+    let (l, _) = d.wheel_travel_mm();
+    assert!((l - 99_739.5).abs() < 30.0, "{l}");
+    assert!((d.wheel_speeds_mm_s().0 - 997.8).abs() < 2.0);
+}

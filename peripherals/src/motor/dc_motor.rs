@@ -123,6 +123,11 @@ impl DcMotor {
         self.travel_mm
     }
 
+    /// Add travel covered in a skipped stretch of periodic steady state.
+    pub fn add_travel_mm(&mut self, mm: f64) {
+        self.travel_mm += mm;
+    }
+
     /// Advance `dt_s` seconds with the bridge in `state` on a `supply_v` supply.
     pub fn step(&mut self, state: BridgeState, supply_v: f64, dt_s: f64) {
         if dt_s <= 0.0 {

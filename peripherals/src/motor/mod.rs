@@ -16,6 +16,9 @@ pub use pwm::Pwm;
 
 use crate::error::PeripheralError;
 
+/// Time jumps longer than this (2 s) are shortened, see [`MotorChannel::advance_to`].
+pub const LONG_JUMP_T: u64 = 16_000_000;
+
 /// What the driver logic asks of its bridge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DriveMode {
@@ -86,8 +89,26 @@ impl MotorChannel {
         }
     }
 
-    /// Catch up to `now_t`, one PWM phase at a time.
+    /// Catch up to `now_t`, one PWM phase at a time. A jump longer than [`LONG_JUMP_T`]
+    /// (2 s = 49 tau_m, long after the motor settled into its periodic steady state) runs 1 s,
+    /// measures one PWM period's travel, skips whole periods adding that travel, and runs the
+    /// last second: the cost stays bounded however far the board jumps.
     pub fn advance_to(&mut self, now_t: u64) {
+        if now_t.saturating_sub(self.now_t) > LONG_JUMP_T {
+            let half = LONG_JUMP_T / 2;
+            self.run_to(self.now_t + half);
+            let p = self.pwm.period_t();
+            let before = self.motor.wheel_travel_mm();
+            self.run_to(self.now_t + p);
+            let per_period = self.motor.wheel_travel_mm() - before;
+            let periods = now_t.saturating_sub(self.now_t + half) / p;
+            self.now_t += periods * p;
+            self.motor.add_travel_mm(per_period * periods as f64);
+        }
+        self.run_to(now_t);
+    }
+
+    fn run_to(&mut self, now_t: u64) {
         while self.now_t < now_t {
             if self.motor.at_rest() && matches!(self.mode, DriveMode::Coast | DriveMode::Brake) {
                 self.now_t = now_t; // nothing moves

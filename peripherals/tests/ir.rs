@@ -1,0 +1,182 @@
+//! IR modem and UART. Bit k of a frame that starts at T-state s lasts from
+//! s + k * 20000/3 T (1 bit = 8e6/1200 = 6666 2/3 T), rounded down to a whole T-state.
+
+use robo80_peripherals::ir::{IrBit, IrModem};
+use robo80_peripherals::Device;
+
+const RX_FULL: u8 = 0x01;
+const OVERRUN: u8 = 0x02;
+const FRAMING: u8 = 0x04;
+const TX_EMPTY: u8 = 0x08;
+const TX_IDLE: u8 = 0x10;
+const CARRIER: u8 = 0x20;
+
+/// Hand-built 8N1 frame on `channel` starting at `t0`, with an explicit stop bit.
+fn frame(t0: u64, channel: u8, byte: u8, stop: bool) -> Vec<IrBit> {
+    let mut bits = vec![false];
+    bits.extend((0..8).map(|i| byte >> i & 1 == 1));
+    bits.push(stop);
+    bits.into_iter().enumerate().map(|(k, bit)| IrBit { t: t0 + (k as u64 * 20_000) / 3, channel, bit }).collect()
+}
+
+#[test]
+fn transmitted_bits_of_0x55_by_hand() {
+    let mut a = IrModem::new(2, 1);
+    a.write(IrModem::DATA, 0x55, 1_000);
+    let bits = a.take_tx_bits();
+    // start 0, data LSB first 1,0,1,0,1,0,1,0, stop 1
+    let want: Vec<bool> = vec![false, true, false, true, false, true, false, true, false, true];
+    assert_eq!(bits.iter().map(|b| b.bit).collect::<Vec<_>>(), want);
+    // times: 1000 + floor(k * 6666.67): 1000, 7666, 14333, 21000, ..., 61000
+    let t: Vec<u64> = bits.iter().map(|b| b.t).collect();
+    assert_eq!(t, vec![1_000, 7_666, 14_333, 21_000, 27_666, 34_333, 41_000, 47_666, 54_333, 61_000]);
+    assert!(bits.iter().all(|b| b.channel == 2));
+    assert_eq!(a.read(IrModem::STATUS, 1_000) & (TX_EMPTY | TX_IDLE), TX_EMPTY, "shifting");
+    // the frame ends at 1000 + 66,666.67: idle from T = 67,667
+    assert_eq!(a.read(IrModem::STATUS, 67_666) & TX_IDLE, 0);
+    assert_eq!(a.read(IrModem::STATUS, 67_667) & TX_IDLE, TX_IDLE);
+}
+
+#[test]
+fn back_to_back_frames_do_not_drift() {
+    // 30 bytes queued as fast as TX_EMPTY allows: frame n starts at 1000 + floor(n * 200000/3);
+    // byte 29 at 1000 + 1,933,333.33 -> 1,934,333 (a float bit time of 6666.67 would drift).
+    let mut a = IrModem::new(0, 1);
+    let mut t = 1_000;
+    let mut sent = 0u8;
+    a.write(IrModem::DATA, 0, t);
+    sent += 1;
+    while sent < 30 {
+        a.write(IrModem::DATA, sent, t); // into the holding register
+        sent += 1;
+        t = a.next_event_t().unwrap(); // the holding register empties at the frame end
+        a.advance_to(t);
+    }
+    a.advance_to(3_000_000);
+    let bits = a.take_tx_bits();
+    assert_eq!(bits.len(), 300);
+    for n in 0..30u64 {
+        assert_eq!(bits[(n * 10) as usize].t, 1_000 + n * 200_000 / 3, "start bit of frame {n}");
+        assert!(!bits[(n * 10) as usize].bit);
+    }
+    assert_eq!(bits[290].t, 1_934_333);
+}
+
+#[test]
+fn loopback_receive_sets_rx_full_at_mid_stop_bit_and_interrupts() {
+    let mut a = IrModem::new(3, 1);
+    let mut b = IrModem::new(3, 2);
+    b.write(IrModem::CTRL, 0x01, 0); // RX_IE
+    a.write(IrModem::DATA, 0xA7, 1_000);
+    b.receive_bits(&a.take_tx_bits(), 0.0).unwrap();
+    // stop bit starts at 61,000, sampled half a bit later: 61,000 + 3,333.33 -> T 64,334
+    assert_eq!(b.next_event_t(), Some(1_000 + 3_334), "first sample: middle of the start bit");
+    b.advance_to(64_333);
+    assert_eq!(b.read(IrModem::STATUS, 64_333) & RX_FULL, 0);
+    assert!(!b.irq());
+    b.advance_to(64_334);
+    assert!(b.irq());
+    let st = b.read(IrModem::STATUS, 64_334);
+    assert_eq!(st & (RX_FULL | FRAMING | OVERRUN | CARRIER), RX_FULL | CARRIER);
+    assert_eq!(b.read(IrModem::DATA, 64_400), 0xA7);
+    assert!(!b.irq(), "reading DATA clears RX_FULL");
+    // carrier gone 1.5 bit times after the last bit started: 61,000 + 10,000 = 71,000
+    assert_eq!(b.read(IrModem::STATUS, 70_999) & CARRIER, CARRIER);
+    assert_eq!(b.read(IrModem::STATUS, 71_000) & CARRIER, 0);
+}
+
+#[test]
+fn corrupted_stop_bit_is_a_framing_error() {
+    let mut b = IrModem::new(0, 2);
+    b.receive_bits(&frame(500, 0, 0x3C, false), 0.0).unwrap();
+    b.advance_to(200_000);
+    let st = b.read(IrModem::STATUS, 200_000);
+    assert_eq!(st & (RX_FULL | FRAMING), RX_FULL | FRAMING);
+    assert_eq!(b.read(IrModem::DATA, 200_000), 0x3C, "the byte is still delivered, as on an 8250");
+    b.write(IrModem::STATUS, FRAMING, 200_000); // W1C
+    assert_eq!(b.read(IrModem::STATUS, 200_000) & FRAMING, 0);
+}
+
+#[test]
+fn unread_byte_overwritten_is_an_overrun() {
+    let mut b = IrModem::new(0, 2);
+    b.write(IrModem::CTRL, 0x04, 0); // ERR_IE
+    let mut bits = frame(0, 0, 0x11, true);
+    bits.extend(frame(70_000, 0, 0x22, true));
+    b.receive_bits(&bits, 0.0).unwrap();
+    b.advance_to(200_000);
+    let st = b.read(IrModem::STATUS, 200_000);
+    assert_eq!(st & (RX_FULL | OVERRUN), RX_FULL | OVERRUN);
+    assert!(b.irq());
+    assert_eq!(b.read(IrModem::DATA, 200_000), 0x22);
+    assert!(b.rx_log()[1].overrun);
+}
+
+#[test]
+fn receiver_hears_only_its_tuned_channel_and_can_scan() {
+    let mut b = IrModem::new(0, 2);
+    b.receive_bits(&frame(0, 4, 0x44, true), 0.0).unwrap();
+    b.advance_to(100_000);
+    assert_eq!(b.read(IrModem::STATUS, 100_000) & (RX_FULL | CARRIER), 0, "channel 4 (400 kHz) ignored");
+    b.write(IrModem::CHANNEL, 0x80 | 4, 100_000); // RX_CH = 4
+    b.receive_bits(&frame(110_000, 4, 0x45, true), 0.0).unwrap();
+    b.receive_bits(&frame(110_000, 1, 0x99, true), 0.0).unwrap(); // another robot at the same time
+    b.advance_to(300_000);
+    assert_eq!(b.read(IrModem::DATA, 300_000), 0x45);
+    assert_eq!(b.rx_log().len(), 1);
+}
+
+#[test]
+fn missing_bits_read_as_mark() {
+    // Only the start bit and data bits 0..3 arrive (the robot drove out of range): the rest of
+    // the frame is mark (1), so the byte reads 0xF0 | low nibble and the stop bit is fine.
+    let mut b = IrModem::new(0, 2);
+    let bits: Vec<IrBit> = frame(0, 0, 0x05, true).into_iter().take(5).collect();
+    b.receive_bits(&bits, 0.0).unwrap();
+    b.advance_to(100_000);
+    assert_eq!(b.read(IrModem::STATUS, 100_000) & (RX_FULL | FRAMING), RX_FULL);
+    assert_eq!(b.read(IrModem::DATA, 100_000), 0xF5);
+}
+
+#[test]
+fn bit_errors_follow_the_link_probability() {
+    // Frames 30 bit times apart, so every frame resynchronises. A frame arrives intact when
+    // none of its 10 bits flips: 0.99^10 = 0.9044, s.e. sqrt(0.9044*0.0956/4000) = 0.0047.
+    let mut b = IrModem::new(0, 99);
+    let n = 4_000u64;
+    let mut good = 0;
+    for k in 0..n {
+        let t0 = k * 200_000;
+        let byte = (k % 251) as u8;
+        b.receive_bits(&frame(t0, 0, byte, true), 0.01).unwrap();
+        b.advance_to(t0 + 199_999);
+        let _ = b.read(IrModem::DATA, t0 + 199_999); // keep RX_FULL clear
+        let stop_sample = t0 + 63_334; // 9.5 bits after the start, rounded up
+        if b.rx_log().iter().any(|r| r.t == stop_sample && r.byte == byte && !r.framing_error) {
+            good += 1;
+        }
+    }
+    let frac = good as f64 / n as f64;
+    assert!((frac - 0.9044).abs() < 0.019, "{frac}"); // 4 s.e.
+    assert!(b.receive_bits(&[], 1.5).is_err());
+    assert!(b.receive_bits(&[], f64::NAN).is_err());
+}
+
+#[test]
+fn holding_register_full_drops_the_third_byte() {
+    let mut a = IrModem::new(0, 1);
+    a.write(IrModem::DATA, 1, 0); // shift register
+    a.write(IrModem::DATA, 2, 0); // holding register
+    assert_eq!(a.read(IrModem::STATUS, 0) & TX_EMPTY, 0);
+    a.write(IrModem::DATA, 3, 0); // lost
+    a.advance_to(1_000_000);
+    let bits = a.take_tx_bits();
+    assert_eq!(bits.len(), 20);
+    // TX_IE interrupts while the holding register is empty
+    a.write(IrModem::CTRL, 0x02, 1_000_000);
+    assert!(a.irq());
+    // TX_EN = 0: the UART shifts but no carrier, so no bits
+    a.write(IrModem::CHANNEL, 0x00, 1_000_000);
+    a.write(IrModem::DATA, 9, 1_000_000);
+    assert!(a.take_tx_bits().is_empty());
+}
