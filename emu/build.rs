@@ -11,6 +11,7 @@ const BUILTINS: &[(&str, &str, &str)] = &[
     ("learner", "avoider.asm", "rom"),
     ("avoider", "avoider.asm", "rom"),
     ("boot", "boot.asm", "rom"),
+    ("spin", "spin.asm", "rom"),
     ("paper", "dwarfs/paper.dwarf", "eeprom"),
 ];
 

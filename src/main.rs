@@ -20,6 +20,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Run a Seven Dwarf in the paper's arena.
     Dwarfs(cli::dwarfs::DwarfsArgs),
+    /// Measure the simulation's real-time factor (idle, busy, Dwarf, default scenario).
+    Bench(cli::bench::BenchArgs),
     /// Run a CP/M program (.COM) on the Z80 core, e.g. ZEXDOC or ZEXALL.
     Cpm(cli::cpm::CpmArgs),
     /// Assemble Z80 source into a ROM image (with listing and symbols on request).
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
         None => cli::run::run(cli::run::RunArgs::default()),
         Some(Command::Run(args)) => cli::run::run(args),
         Some(Command::Dwarfs(args)) => cli::dwarfs::run(args),
+        Some(Command::Bench(args)) => cli::bench::run(args),
         Some(Command::Cpm(args)) => cli::cpm::run(args),
         Some(Command::Asm(args)) => cli::asm::run(args),
         Some(Command::Disasm(args)) => cli::disasm::run(args),

@@ -7,6 +7,7 @@
 //! | `learner` | `asm-learner/avoider.asm`    | the default learning-robot ROM (for now the avoider, until the learner lands) |
 //! | `avoider` | `asm-learner/avoider.asm`    | obstacle avoidance + numbered IR packets       |
 //! | `boot`    | `asm-learner/boot.asm`       | the boot stub: clears RAM and halts           |
+//! | `spin`    | `asm-learner/spin.asm`       | an endless loop with interrupts off (benchmarks) |
 //! | `paper`   | `asm-learner/dwarfs/paper.dwarf` | the Dwarfs' table: modes 0 avoid, 1 follow, 2 wall |
 
 /// What a builtin image is for.

@@ -1,5 +1,6 @@
 //! The subcommands, one module each.
 pub mod asm;
+pub mod bench;
 pub mod cpm;
 pub mod disasm;
 pub mod dwarfs;

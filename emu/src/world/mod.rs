@@ -217,7 +217,7 @@ impl World {
         let sub_dt = dt_s / f64::from(n);
         let mut pose = self.robots[index].pose;
         let mut blocked = false;
-        for _ in 0..n {
+        for done in 0..n {
             let next = chassis.integrate(pose, w, sub_dt);
             // Blocked, unless already overlapping at the sub-step's start (a robot placed
             // in a wall moves freely until clear); that rare case is checked only here.
@@ -239,6 +239,12 @@ impl World {
             self.robots[index].distance_mm += stop.position().distance(pose.position());
             pose = stop;
             blocked = true;
+            // The wheels keep pushing: a corner against a wall acts as a pivot, and the body
+            // swings about it until it is clear (a robot grazing a wall turns along it
+            // rather than sticking to it). The swing for the rest of the step is the travel
+            // left over the chassis length.
+            let left_mm = chassis.max_point_travel_mm(w, dt_s) * (1.0 - (done as f64 + lo) / n as f64);
+            pose = self.pivot_clear(index, pose, w, left_mm);
             break;
         }
         let body = &mut self.robots[index];
@@ -249,6 +255,39 @@ impl World {
         }
         body.in_contact = blocked;
         StepOutcome { blocked, new_collision }
+    }
+
+    /// A robot blocked at `pose` while its wheels push (`w`) swings about its heading by up
+    /// to `travel_mm / chassis length` radians, to the side that leaves it the longer free run
+    /// ahead: a corner that grazes a wall deflects the robot off it, as a real chassis is
+    /// turned by the contact. It stays at `pose` when neither side is free.
+    fn pivot_clear(&self, index: usize, pose: Pose, w: WheelSpeeds, travel_mm: f64) -> Pose {
+        let chassis = self.robots[index].chassis;
+        let (v, _) = chassis.twist(w);
+        if v == 0.0 || !travel_mm.is_finite() || travel_mm <= 0.0 {
+            return pose;
+        }
+        let length_mm = chassis.front_x_mm - chassis.back_x_mm;
+        let swing = (travel_mm / length_mm).min(0.2);
+        // Free run ahead, probed at 2, 8, 32 and 128 mm of travel.
+        let run = |p: Pose| -> u32 {
+            [2.0, 8.0, 32.0, 128.0]
+                .iter()
+                .take_while(|&&mm| self.obstruction(index, chassis.integrate(p, w, mm / v.abs())).is_none())
+                .count() as u32
+        };
+        let mut best: Option<(u32, Pose)> = None;
+        for sign in [1.0, -1.0] {
+            let turned = Pose { heading_rad: pose.heading_rad + sign * swing, ..pose };
+            if self.obstruction(index, turned).is_some() {
+                continue;
+            }
+            let r = run(turned);
+            if best.is_none_or(|(b, _)| r > b) {
+                best = Some((r, turned));
+            }
+        }
+        best.map_or(pose, |(_, p)| p)
     }
 
     /// The nearest thing a ray meets: walls of every arena, obstacles, robots other than

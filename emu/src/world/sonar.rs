@@ -53,9 +53,14 @@ impl Transducer {
         ]
     }
 
-    /// The Seven Dwarf's two pairs, left and right, 30 degrees off the axis (chosen).
+    /// The Seven Dwarf's two pairs, left and right, 45 degrees off the axis with 50 degree
+    /// beams (chosen; the guide's 30-50 degree range at its wide end): between them they
+    /// cover +/-95 degrees of wall normals, so a wall met at a grazing angle still returns a
+    /// specular echo to one pair. (At +/-30 degrees with 40 degree beams a Dwarf grazing a
+    /// wall heard nothing and drove into it.)
     pub fn dwarf() -> [Transducer; 2] {
-        [Transducer::new(100.0, 35.0, 30.0), Transducer::new(100.0, -35.0, -30.0)]
+        let pair = |y_mm: f64, angle_deg: f64| Transducer { beam_width_deg: 50.0, ..Transducer::new(100.0, y_mm, angle_deg) };
+        [pair(35.0, 45.0), pair(-35.0, -45.0)]
     }
 
     /// A transducer at body position (mm) facing `angle_deg` off the heading, 40 degree beam.
