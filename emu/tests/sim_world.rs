@@ -101,3 +101,19 @@ fn the_paper_setup_loses_about_ten_percent_of_packets_through_the_cpus() {
     let loss = s.packet_loss().unwrap();
     assert!((0.05..0.16).contains(&loss), "packet loss {loss}");
 }
+
+#[test]
+fn a_dwarf_in_avoid_mode_wanders_ten_minutes_with_few_collisions() {
+    // The paper: the Dwarfs "wander around an environment successfully, at a speed of 1 m/s,
+    // avoiding both stationary and moving obstacles". Mode 0 of the shipped table, one ellipse.
+    let toml = "seed = 7\nduration_s = 600.0\n\
+        [[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\n\
+        [[robot]]\nkind = \"dwarf\"\nrom = \"builtin:paper\"\nmode = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 30.0\narena = 0\n";
+    let sc = Scenario::parse(toml, "dwarf.toml").unwrap();
+    let sim = run(&sc, 600.0, 1);
+    let r = &sim.summary().robots[0];
+    println!("dwarf avoid, 600 s: {:.1} m driven, {} collisions", r.distance_mm / 1000.0, r.collisions);
+    // Most of 600 s at up to 1 m/s: well over 100 m; "few" collisions: at most one a minute.
+    assert!(r.distance_mm > 100_000.0, "{r:?}");
+    assert!(r.collisions <= 10, "{r:?}");
+}
