@@ -22,7 +22,8 @@ pub fn register_blocks() -> Vec<&'static RegisterBlock> {
 
 /// Every generated block: (marker name, content).
 pub fn generated_blocks() -> Vec<(String, String)> {
-    let mut v: Vec<(String, String)> = register_blocks().into_iter().map(|b| (b.device.to_string(), b.markdown())).collect();
+    let mut v: Vec<(String, String)> =
+        register_blocks().into_iter().map(|b| (b.device.to_string(), b.markdown())).collect();
     v.push(("ports".into(), crate::portmap::ports_markdown()));
     v.push(("irqs".into(), crate::portmap::irqs_markdown()));
     v
@@ -35,10 +36,15 @@ pub fn regenerate(doc: &str) -> Result<String, String> {
     for (name, content) in generated_blocks() {
         let begin = format!("<!-- BEGIN generated:{name} -->");
         let end = format!("<!-- END generated:{name} -->");
-        let b = out.find(&begin).ok_or_else(|| format!("docs/hardware.md: marker `{begin}` not found"))?;
+        let b = out
+            .find(&begin)
+            .ok_or_else(|| format!("docs/hardware.md: marker `{begin}` not found"))?;
         let after = b + begin.len();
-        let e = out[after..].find(&end).ok_or_else(|| format!("docs/hardware.md: marker `{end}` not found after its BEGIN"))? + after;
-        out.replace_range(after..e, &format!("\n{content}"));
+        let e = out[after..]
+            .find(&end)
+            .ok_or_else(|| format!("docs/hardware.md: marker `{end}` not found after its BEGIN"))?
+            + after;
+        out.replace_range(after..e, &format!("\n{content}\n"));
     }
     Ok(out)
 }

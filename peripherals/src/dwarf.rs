@@ -137,7 +137,9 @@ impl Eeprom256 {
 
     /// Load an image of exactly 256 bytes.
     pub fn from_image(image: &[u8]) -> Result<Self, PeripheralError> {
-        let image: [u8; 256] = image.try_into().map_err(|_| PeripheralError::ImageSize { expected: 256, got: image.len() })?;
+        let image: [u8; 256] = image
+            .try_into()
+            .map_err(|_| PeripheralError::ImageSize { expected: 256, got: image.len() })?;
         Ok(Eeprom256 { image })
     }
 
@@ -177,7 +179,11 @@ impl DwarfSonar {
     }
 
     /// Physical input for pair 0 (left) or 1 (right); other indices are ignored.
-    pub fn set_echo_profile(&mut self, pair: usize, profile: EchoProfile) -> Result<(), PeripheralError> {
+    pub fn set_echo_profile(
+        &mut self,
+        pair: usize,
+        profile: EchoProfile,
+    ) -> Result<(), PeripheralError> {
         profile.validate()?;
         if let Some(p) = self.profiles.get_mut(pair) {
             *p = profile;
@@ -218,7 +224,8 @@ impl DwarfSonar {
         }
         while Self::latch_t(self.cycle) <= self.now_t {
             for k in 0..2 {
-                let ticks = DWARF_FRONT_END.first_crossing(&self.profiles[k], false, &mut self.noise[k]);
+                let ticks =
+                    DWARF_FRONT_END.first_crossing(&self.profiles[k], false, &mut self.noise[k]);
                 self.ranges_mm[k] = ticks.map(|t| DWARF_FRONT_END.ticks_to_mm(t));
             }
             self.nibble = sensor_nibble(self.ranges_mm[0], self.ranges_mm[1]);
@@ -257,7 +264,10 @@ mod tests {
 
     #[test]
     fn eeprom_loads_only_256_bytes() {
-        assert_eq!(Eeprom256::from_image(&[0; 10]), Err(PeripheralError::ImageSize { expected: 256, got: 10 }));
+        assert_eq!(
+            Eeprom256::from_image(&[0; 10]),
+            Err(PeripheralError::ImageSize { expected: 256, got: 10 })
+        );
         let img: Vec<u8> = (0..=255).collect();
         let e = Eeprom256::from_image(&img).unwrap();
         assert_eq!(e.read(0x39), 0x39);
@@ -268,8 +278,8 @@ mod tests {
     fn sonar_pairs_latch_40_times_a_second_and_cover_15_to_500_mm() {
         let mut s = DwarfSonar::new(3);
         assert_eq!(s.next_event_t(), Some(24_320)); // 760 x 32
-        // 15 mm on the left: echo at 2*15/0.343 = 87.5 us, during the 100 us burst; the
-        // threshold is 20 + 1980 e^(-87.5/200) = 1298 mV, the echo 1000*100/15 = 6667 mV.
+                                                    // 15 mm on the left: echo at 2*15/0.343 = 87.5 us, during the 100 us burst; the
+                                                    // threshold is 20 + 1980 e^(-87.5/200) = 1298 mV, the echo 1000*100/15 = 6667 mV.
         s.set_echo_profile(0, EchoProfile::wall(15.0)).unwrap();
         s.set_echo_profile(1, EchoProfile::wall(500.0)).unwrap();
         assert!(s.advance_to(24_320));

@@ -13,9 +13,5 @@ pub enum PeripheralError {
     ImageSize { expected: usize, got: usize },
     /// A physical quantity that is not a finite number or is out of its range.
     #[error("{what} must be finite and within {range}, got {value}")]
-    BadQuantity {
-        what: &'static str,
-        range: &'static str,
-        value: f64,
-    },
+    BadQuantity { what: &'static str, range: &'static str, value: f64 },
 }

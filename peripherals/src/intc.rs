@@ -78,7 +78,13 @@ pub struct InterruptController {
 impl InterruptController {
     /// A chain of `sources` sources (more than [`MAX_SOURCES`] is clamped), all disabled.
     pub fn new(sources: usize) -> Self {
-        InterruptController { sources: sources.min(MAX_SOURCES), vector_reg: 0, enable: 0, request: 0, in_service: 0 }
+        InterruptController {
+            sources: sources.min(MAX_SOURCES),
+            vector_reg: 0,
+            enable: 0,
+            request: 0,
+            in_service: 0,
+        }
     }
 
     fn source_mask(&self) -> u8 {
@@ -156,7 +162,9 @@ impl InterruptController {
         if let Some(r) = REGISTERS.register(offset) {
             match offset {
                 offset::VECTOR => self.vector_reg = r.apply_write(self.vector_reg, value),
-                offset::ENABLE => self.enable = r.apply_write(self.enable, value) & self.source_mask(),
+                offset::ENABLE => {
+                    self.enable = r.apply_write(self.enable, value) & self.source_mask()
+                }
                 _ => {}
             }
         }

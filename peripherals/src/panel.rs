@@ -16,7 +16,12 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
             doc: "mode-select switches (1 = closed)",
             fields: &[Field::new("MODE", 0, 4, Access::R, "switch 3..0")],
         },
-        Register { offset: 1, name: "LEDS", doc: "LED latch (1 = lit)", fields: &[Field::new("LED", 0, 4, Access::RW, "LED 3..0")] },
+        Register {
+            offset: 1,
+            name: "LEDS",
+            doc: "LED latch (1 = lit)",
+            fields: &[Field::new("LED", 0, 4, Access::RW, "LED 3..0")],
+        },
     ],
 };
 

@@ -44,11 +44,36 @@ pub struct IrqSource {
 
 /// The learning robot's interrupt chain.
 pub static LEARNER_IRQS: [IrqSource; 6] = [
-    IrqSource { source: 0, device: "ir", line: "IrModem::irq()", why: "a byte every 8.33 ms must be read before the next one overruns it" },
-    IrqSource { source: 1, device: "sonar", line: "Sonar::irq()", why: "ping done, at most every 6.3 ms" },
-    IrqSource { source: 2, device: "timer", line: "Timer::channel_irq(0)", why: "fast tick (e.g. 4 ms)" },
-    IrqSource { source: 3, device: "timer", line: "Timer::channel_irq(1)", why: "control-loop tick (e.g. 10 Hz sonar scan)" },
-    IrqSource { source: 4, device: "timer", line: "Timer::channel_irq(2)", why: "slow tick (e.g. 5 Hz fitness)" },
+    IrqSource {
+        source: 0,
+        device: "ir",
+        line: "IrModem::irq()",
+        why: "a byte every 8.33 ms must be read before the next one overruns it",
+    },
+    IrqSource {
+        source: 1,
+        device: "sonar",
+        line: "Sonar::irq()",
+        why: "ping done, at most every 6.3 ms",
+    },
+    IrqSource {
+        source: 2,
+        device: "timer",
+        line: "Timer::channel_irq(0)",
+        why: "fast tick (e.g. 4 ms)",
+    },
+    IrqSource {
+        source: 3,
+        device: "timer",
+        line: "Timer::channel_irq(1)",
+        why: "control-loop tick (e.g. 10 Hz sonar scan)",
+    },
+    IrqSource {
+        source: 4,
+        device: "timer",
+        line: "Timer::channel_irq(2)",
+        why: "slow tick (e.g. 5 Hz fitness)",
+    },
     IrqSource { source: 5, device: "timer", line: "Timer::channel_irq(3)", why: "spare" },
 ];
 
@@ -57,8 +82,20 @@ pub fn ports_markdown() -> String {
     let mut s = String::from("| Ports | Device | Registers |\n|---|---|---|\n");
     for b in &LEARNER_PORTS {
         let last = b.registers.registers.iter().map(|r| r.offset).max().unwrap_or(0);
-        let names: Vec<String> = b.registers.registers.iter().map(|r| format!("{:#04x} {}", b.base + r.offset, r.name)).collect();
-        let _ = writeln!(s, "| `{:#04x}`-`{:#04x}` | {} | {} |", b.base, b.base + last, b.device, names.join(", "));
+        let names: Vec<String> = b
+            .registers
+            .registers
+            .iter()
+            .map(|r| format!("{:#04x} {}", b.base + r.offset, r.name))
+            .collect();
+        let _ = writeln!(
+            s,
+            "| `{:#04x}`-`{:#04x}` | {} | {} |",
+            b.base,
+            b.base + last,
+            b.device,
+            names.join(", ")
+        );
     }
     s
 }
@@ -67,7 +104,15 @@ pub fn ports_markdown() -> String {
 pub fn irqs_markdown() -> String {
     let mut s = String::from("| Chain position | Vector (VBASE = v) | Device | Line | Why here |\n|---|---|---|---|---|\n");
     for q in &LEARNER_IRQS {
-        let _ = writeln!(s, "| {} | `v<<4 + {:#04x}` | {} | `{}` | {} |", q.source, q.source << 1, q.device, q.line, q.why);
+        let _ = writeln!(
+            s,
+            "| {} | `v<<4 + {:#04x}` | {} | `{}` | {} |",
+            q.source,
+            q.source << 1,
+            q.device,
+            q.line,
+            q.why
+        );
     }
     s
 }

@@ -40,7 +40,13 @@ pub struct Field {
 
 impl Field {
     /// Field of `width` bits at `lsb`.
-    pub const fn new(name: &'static str, lsb: u8, width: u8, access: Access, doc: &'static str) -> Field {
+    pub const fn new(
+        name: &'static str,
+        lsb: u8,
+        width: u8,
+        access: Access,
+        doc: &'static str,
+    ) -> Field {
         Field { name, lsb, width, access, doc }
     }
 
@@ -121,15 +127,24 @@ impl RegisterBlock {
     pub fn validate(&self) -> Result<(), String> {
         for (i, r) in self.registers.iter().enumerate() {
             if self.registers[..i].iter().any(|o| o.offset == r.offset || o.name == r.name) {
-                return Err(format!("{}: duplicate register {} / offset {}", self.device, r.name, r.offset));
+                return Err(format!(
+                    "{}: duplicate register {} / offset {}",
+                    self.device, r.name, r.offset
+                ));
             }
             let mut used = 0u8;
             for f in r.fields {
                 if f.width == 0 || f.lsb as u16 + f.width as u16 > 8 {
-                    return Err(format!("{}.{}.{}: field outside the byte", self.device, r.name, f.name));
+                    return Err(format!(
+                        "{}.{}.{}: field outside the byte",
+                        self.device, r.name, f.name
+                    ));
                 }
                 if used & f.mask() != 0 {
-                    return Err(format!("{}.{}.{}: field overlaps another", self.device, r.name, f.name));
+                    return Err(format!(
+                        "{}.{}.{}: field overlaps another",
+                        self.device, r.name, f.name
+                    ));
                 }
                 used |= f.mask();
             }
@@ -220,7 +235,10 @@ mod tests {
                 offset: 0,
                 name: "X",
                 doc: "",
-                fields: &[Field::new("A", 0, 2, Access::RW, ""), Field::new("B", 1, 1, Access::RW, "")],
+                fields: &[
+                    Field::new("A", 0, 2, Access::RW, ""),
+                    Field::new("B", 1, 1, Access::RW, ""),
+                ],
             }],
         };
         assert!(BAD.validate().is_err());

@@ -37,9 +37,12 @@ mod tests {
 
     #[test]
     fn streams_are_independent_and_repeatable() {
-        let a1: Vec<u32> = (0..4).map(|_| 0).scan(stream(7, 1), |r, _: u32| Some(r.next_u32())).collect();
-        let a2: Vec<u32> = (0..4).map(|_| 0).scan(stream(7, 1), |r, _: u32| Some(r.next_u32())).collect();
-        let b: Vec<u32> = (0..4).map(|_| 0).scan(stream(7, 2), |r, _: u32| Some(r.next_u32())).collect();
+        let a1: Vec<u32> =
+            (0..4).map(|_| 0).scan(stream(7, 1), |r, _: u32| Some(r.next_u32())).collect();
+        let a2: Vec<u32> =
+            (0..4).map(|_| 0).scan(stream(7, 1), |r, _: u32| Some(r.next_u32())).collect();
+        let b: Vec<u32> =
+            (0..4).map(|_| 0).scan(stream(7, 2), |r, _: u32| Some(r.next_u32())).collect();
         assert_eq!(a1, a2);
         assert_ne!(a1, b);
     }

@@ -32,30 +32,73 @@ pub mod offset {
 }
 
 const F_IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt on zero count");
-const F_COUNTER: Field = Field::new("COUNTER", 6, 1, Access::RW, "0 = timer (prescaled clock), 1 = count zero counts of channel n-1");
-const F_P256: Field = Field::new("P256", 5, 1, Access::RW, "timer prescaler: 0 = /16 (2 us), 1 = /256 (32 us)");
-const F_RUN: Field = Field::new("RUN", 0, 1, Access::RW, "1 = run; writing CTRL with RUN=1 (re)loads TC and restarts");
+const F_COUNTER: Field = Field::new(
+    "COUNTER",
+    6,
+    1,
+    Access::RW,
+    "0 = timer (prescaled clock), 1 = count zero counts of channel n-1",
+);
+const F_P256: Field =
+    Field::new("P256", 5, 1, Access::RW, "timer prescaler: 0 = /16 (2 us), 1 = /256 (32 us)");
+const F_RUN: Field = Field::new(
+    "RUN",
+    0,
+    1,
+    Access::RW,
+    "1 = run; writing CTRL with RUN=1 (re)loads TC and restarts",
+);
 const F_ZC: Field = Field::new("ZC", 0, 1, Access::W1C, "zero count reached since last cleared");
 
 macro_rules! channel_regs {
     ($base:expr, $n:literal) => {
         [
-            Register { offset: $base, name: concat!("CTRL", $n), doc: concat!("channel ", $n, " control"), fields: &[F_IE, F_COUNTER, F_P256, F_RUN] },
-            Register { offset: $base + 1, name: concat!("TC", $n), doc: concat!("channel ", $n, " time constant, 0 = 256"), fields: &[Field::new("TC", 0, 8, Access::RW, "reload value")] },
-            Register { offset: $base + 2, name: concat!("COUNT", $n), doc: concat!("channel ", $n, " down-counter now (256 reads 0)"), fields: &[Field::new("COUNT", 0, 8, Access::R, "counts left to zero")] },
-            Register { offset: $base + 3, name: concat!("STATUS", $n), doc: concat!("channel ", $n, " status"), fields: &[F_ZC] },
+            Register {
+                offset: $base,
+                name: concat!("CTRL", $n),
+                doc: concat!("channel ", $n, " control"),
+                fields: &[F_IE, F_COUNTER, F_P256, F_RUN],
+            },
+            Register {
+                offset: $base + 1,
+                name: concat!("TC", $n),
+                doc: concat!("channel ", $n, " time constant, 0 = 256"),
+                fields: &[Field::new("TC", 0, 8, Access::RW, "reload value")],
+            },
+            Register {
+                offset: $base + 2,
+                name: concat!("COUNT", $n),
+                doc: concat!("channel ", $n, " down-counter now (256 reads 0)"),
+                fields: &[Field::new("COUNT", 0, 8, Access::R, "counts left to zero")],
+            },
+            Register {
+                offset: $base + 3,
+                name: concat!("STATUS", $n),
+                doc: concat!("channel ", $n, " status"),
+                fields: &[F_ZC],
+            },
         ]
     };
 }
 
-const fn concat4(a: [Register; 4], b: [Register; 4], c: [Register; 4], d: [Register; 4]) -> [Register; 16] {
+const fn concat4(
+    a: [Register; 4],
+    b: [Register; 4],
+    c: [Register; 4],
+    d: [Register; 4],
+) -> [Register; 16] {
     [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0], c[1], c[2], c[3], d[0], d[1], d[2], d[3]]
 }
 
-static TIMER_REGS: [Register; 16] = concat4(channel_regs!(0, 0), channel_regs!(4, 1), channel_regs!(8, 2), channel_regs!(12, 3));
+static TIMER_REGS: [Register; 16] =
+    concat4(channel_regs!(0, 0), channel_regs!(4, 1), channel_regs!(8, 2), channel_regs!(12, 3));
 
 /// Register table.
-pub static REGISTERS: RegisterBlock = RegisterBlock { device: "timer", title: "CTC-like timer, four cascadable channels", registers: &TIMER_REGS };
+pub static REGISTERS: RegisterBlock = RegisterBlock {
+    device: "timer",
+    title: "CTC-like timer, four cascadable channels",
+    registers: &TIMER_REGS,
+};
 
 #[derive(Clone, Debug, Default)]
 struct Channel {
@@ -208,11 +251,7 @@ impl Device for Timer {
                 }
             }
             offset::TC => self.ch[ch].tc = value,
-            offset::STATUS => {
-                if F_ZC.get(value) == 1 {
-                    self.ch[ch].zc_flag = false;
-                }
-            }
+            offset::STATUS if F_ZC.get(value) == 1 => self.ch[ch].zc_flag = false,
             _ => {}
         }
     }
@@ -259,7 +298,7 @@ mod tests {
         let mut t = Timer::new();
         t.write(offset::TC, 250, 100);
         t.write(offset::CTRL, 0b1010_0001, 100); // IE, /256, RUN at T=100
-        // first zero count at 100 + 256*250 = 64,100 (8 ms later)
+                                                 // first zero count at 100 + 256*250 = 64,100 (8 ms later)
         assert_eq!(t.next_event_t(), Some(64_100));
         t.advance_to(64_099);
         assert!(!t.irq());
@@ -276,7 +315,7 @@ mod tests {
         let mut t = Timer::new();
         t.write(offset::TC, 10, 0);
         t.write(offset::CTRL, 0b0000_0001, 0); // /16, period 160 T
-        // at T=0 the counter holds 10; at T=17 it has 143 T = 8.94 prescaler periods left -> 9
+                                               // at T=0 the counter holds 10; at T=17 it has 143 T = 8.94 prescaler periods left -> 9
         assert_eq!(t.read(offset::COUNT, 17), 9);
         assert_eq!(t.read(offset::COUNT, 160), 10); // just reloaded
     }
@@ -290,7 +329,7 @@ mod tests {
         t.write(CH1 + offset::CTRL, 0b1100_0001, 0); // ch1: IE, counter, 25 x 4 ms = 100 ms
         t.write(CH2 + offset::TC, 2, 0);
         t.write(CH2 + offset::CTRL, 0b1100_0001, 0); // ch2: IE, counter, 2 x 100 ms = 200 ms
-        // 100 ms = 800,000 T
+                                                     // 100 ms = 800,000 T
         assert_eq!(t.next_event_t(), Some(800_000));
         t.advance_to(800_000);
         assert!(t.channel_irq(1) && !t.channel_irq(2));

@@ -16,7 +16,10 @@ fn frame(t0: u64, channel: u8, byte: u8, stop: bool) -> Vec<IrBit> {
     let mut bits = vec![false];
     bits.extend((0..8).map(|i| byte >> i & 1 == 1));
     bits.push(stop);
-    bits.into_iter().enumerate().map(|(k, bit)| IrBit { t: t0 + (k as u64 * 20_000) / 3, channel, bit }).collect()
+    bits.into_iter()
+        .enumerate()
+        .map(|(k, bit)| IrBit { t: t0 + (k as u64 * 20_000) / 3, channel, bit })
+        .collect()
 }
 
 #[test]
@@ -29,7 +32,10 @@ fn transmitted_bits_of_0x55_by_hand() {
     assert_eq!(bits.iter().map(|b| b.bit).collect::<Vec<_>>(), want);
     // times: 1000 + floor(k * 6666.67): 1000, 7666, 14333, 21000, ..., 61000
     let t: Vec<u64> = bits.iter().map(|b| b.t).collect();
-    assert_eq!(t, vec![1_000, 7_666, 14_333, 21_000, 27_666, 34_333, 41_000, 47_666, 54_333, 61_000]);
+    assert_eq!(
+        t,
+        vec![1_000, 7_666, 14_333, 21_000, 27_666, 34_333, 41_000, 47_666, 54_333, 61_000]
+    );
     assert!(bits.iter().all(|b| b.channel == 2));
     assert_eq!(a.read(IrModem::STATUS, 1_000) & (TX_EMPTY | TX_IDLE), TX_EMPTY, "shifting");
     // the frame ends at 1000 + 66,666.67: idle from T = 67,667
@@ -117,7 +123,11 @@ fn receiver_hears_only_its_tuned_channel_and_can_scan() {
     let mut b = IrModem::new(0, 2);
     b.receive_bits(&frame(0, 4, 0x44, true), 0.0).unwrap();
     b.advance_to(100_000);
-    assert_eq!(b.read(IrModem::STATUS, 100_000) & (RX_FULL | CARRIER), 0, "channel 4 (400 kHz) ignored");
+    assert_eq!(
+        b.read(IrModem::STATUS, 100_000) & (RX_FULL | CARRIER),
+        0,
+        "channel 4 (400 kHz) ignored"
+    );
     b.write(IrModem::CHANNEL, 0x80 | 4, 100_000); // RX_CH = 4
     b.receive_bits(&frame(110_000, 4, 0x45, true), 0.0).unwrap();
     b.receive_bits(&frame(110_000, 1, 0x99, true), 0.0).unwrap(); // another robot at the same time

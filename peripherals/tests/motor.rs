@@ -108,7 +108,11 @@ fn registers_read_back_and_no_register_value_makes_a_fault() {
         d.write(MotorDriver::LEFT, v, t);
         d.write(MotorDriver::RIGHT, v.rotate_left(3), t);
         t += 977; // not a multiple of the PWM period: every phase gets visited
-        assert_eq!(d.read(MotorDriver::LEFT, t), v & 0xCF, "MODE and SPEED read back, bits 5..4 read 0");
+        assert_eq!(
+            d.read(MotorDriver::LEFT, t),
+            v & 0xCF,
+            "MODE and SPEED read back, bits 5..4 read 0"
+        );
     }
     assert_eq!(d.read(MotorDriver::FAULTS, t), 0);
 }

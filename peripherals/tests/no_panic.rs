@@ -65,12 +65,10 @@ proptest! {
     #[test]
     fn intc_never_panics(ops in prop::collection::vec(op(10), 0..60), reqs in prop::collection::vec((0usize..12, any::<bool>()), 0..60)) {
         let mut c = InterruptController::new(6);
-        let mut i = 0;
         run(&mut c, &ops, |_, _| {});
-        for (s, l) in reqs {
+        for (i, (s, l)) in reqs.into_iter().enumerate() {
             c.set_request(s, l);
             if i % 3 == 0 { c.acknowledge(); } else if i % 3 == 1 { c.reti(); }
-            i += 1;
         }
     }
 

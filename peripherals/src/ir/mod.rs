@@ -51,19 +51,42 @@ pub struct IrBit {
     pub bit: bool,
 }
 
-const F_DATA: Field = Field::new("DATA", 0, 8, Access::RW, "read: received byte (clears RX_FULL); write: byte to send");
-const F_CARRIER: Field = Field::new("CARRIER", 5, 1, Access::R, "carrier on the tuned channel (within 1.5 bit times)");
-const F_TX_IDLE: Field = Field::new("TX_IDLE", 4, 1, Access::R, "shift register empty, transmitter silent");
-const F_TX_EMPTY: Field = Field::new("TX_EMPTY", 3, 1, Access::R, "transmit holding register may be written");
-const F_FRAMING: Field = Field::new("FRAMING", 2, 1, Access::W1C, "a byte arrived with a 0 stop bit");
-const F_OVERRUN: Field = Field::new("OVERRUN", 1, 1, Access::W1C, "a byte arrived while RX_FULL: the unread byte was overwritten");
+const F_DATA: Field = Field::new(
+    "DATA",
+    0,
+    8,
+    Access::RW,
+    "read: received byte (clears RX_FULL); write: byte to send",
+);
+const F_CARRIER: Field =
+    Field::new("CARRIER", 5, 1, Access::R, "carrier on the tuned channel (within 1.5 bit times)");
+const F_TX_IDLE: Field =
+    Field::new("TX_IDLE", 4, 1, Access::R, "shift register empty, transmitter silent");
+const F_TX_EMPTY: Field =
+    Field::new("TX_EMPTY", 3, 1, Access::R, "transmit holding register may be written");
+const F_FRAMING: Field =
+    Field::new("FRAMING", 2, 1, Access::W1C, "a byte arrived with a 0 stop bit");
+const F_OVERRUN: Field = Field::new(
+    "OVERRUN",
+    1,
+    1,
+    Access::W1C,
+    "a byte arrived while RX_FULL: the unread byte was overwritten",
+);
 const F_RX_FULL: Field = Field::new("RX_FULL", 0, 1, Access::R, "a received byte waits in DATA");
 const F_ERR_IE: Field = Field::new("ERR_IE", 2, 1, Access::RW, "interrupt on OVERRUN or FRAMING");
 const F_TX_IE: Field = Field::new("TX_IE", 1, 1, Access::RW, "interrupt while TX_EMPTY");
 const F_RX_IE: Field = Field::new("RX_IE", 0, 1, Access::RW, "interrupt while RX_FULL");
 const F_TX_EN: Field = Field::new("TX_EN", 7, 1, Access::RW, "transmitter carrier on");
-const F_TX_CH: Field = Field::new("TX_CH", 4, 3, Access::RW, "transmit carrier 0..4 (220/265/310/355/400 kHz); 5..7 = off");
-const F_RX_CH: Field = Field::new("RX_CH", 0, 3, Access::RW, "receiver tuning 0..4; 5..7 = tuned to nothing");
+const F_TX_CH: Field = Field::new(
+    "TX_CH",
+    4,
+    3,
+    Access::RW,
+    "transmit carrier 0..4 (220/265/310/355/400 kHz); 5..7 = off",
+);
+const F_RX_CH: Field =
+    Field::new("RX_CH", 0, 3, Access::RW, "receiver tuning 0..4; 5..7 = tuned to nothing");
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
@@ -71,9 +94,24 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
     title: "IR modem and UART, 8N1 at 1200 baud",
     registers: &[
         Register { offset: 0, name: "DATA", doc: "receive / transmit data", fields: &[F_DATA] },
-        Register { offset: 1, name: "STATUS", doc: "UART and modem status", fields: &[F_CARRIER, F_TX_IDLE, F_TX_EMPTY, F_FRAMING, F_OVERRUN, F_RX_FULL] },
-        Register { offset: 2, name: "CTRL", doc: "interrupt enables", fields: &[F_ERR_IE, F_TX_IE, F_RX_IE] },
-        Register { offset: 3, name: "CHANNEL", doc: "carrier selection", fields: &[F_TX_EN, F_TX_CH, F_RX_CH] },
+        Register {
+            offset: 1,
+            name: "STATUS",
+            doc: "UART and modem status",
+            fields: &[F_CARRIER, F_TX_IDLE, F_TX_EMPTY, F_FRAMING, F_OVERRUN, F_RX_FULL],
+        },
+        Register {
+            offset: 2,
+            name: "CTRL",
+            doc: "interrupt enables",
+            fields: &[F_ERR_IE, F_TX_IE, F_RX_IE],
+        },
+        Register {
+            offset: 3,
+            name: "CHANNEL",
+            doc: "carrier selection",
+            fields: &[F_TX_EN, F_TX_CH, F_RX_CH],
+        },
     ],
 };
 
@@ -81,7 +119,11 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
 enum Rx {
     Idle,
     /// In a frame whose start bit began at `t0_thirds`; `next` is the next bit index (1..=9).
-    Frame { t0_thirds: u64, next: u64, shift: u8 },
+    Frame {
+        t0_thirds: u64,
+        next: u64,
+        shift: u8,
+    },
 }
 
 /// A byte the receiver completed, for traces.
@@ -154,7 +196,11 @@ impl IrModem {
 
     /// Physical input: bits arriving from the link, each flipped with `bit_error_prob`
     /// (drawn in the order given). Bits may arrive ahead of time; each is sampled at its middle.
-    pub fn receive_bits(&mut self, bits: &[IrBit], bit_error_prob: f64) -> Result<(), PeripheralError> {
+    pub fn receive_bits(
+        &mut self,
+        bits: &[IrBit],
+        bit_error_prob: f64,
+    ) -> Result<(), PeripheralError> {
         if !(0.0..=1.0).contains(&bit_error_prob) {
             return Err(PeripheralError::BadProbability(bit_error_prob));
         }
@@ -180,9 +226,15 @@ impl IrModem {
     fn start_frame(&mut self, start_thirds: u64, byte: u8) {
         let ch = F_TX_CH.get(self.channel);
         if F_TX_EN.get(self.channel) == 1 && ch < 5 {
-            let bits = std::iter::once(false).chain((0..8).map(|i| byte >> i & 1 == 1)).chain(std::iter::once(true));
+            let bits = std::iter::once(false)
+                .chain((0..8).map(|i| byte >> i & 1 == 1))
+                .chain(std::iter::once(true));
             for (k, bit) in bits.enumerate() {
-                self.tx_out.push(IrBit { t: bit_start_t(start_thirds, k as u64), channel: ch, bit });
+                self.tx_out.push(IrBit {
+                    t: bit_start_t(start_thirds, k as u64),
+                    channel: ch,
+                    bit,
+                });
             }
         }
         self.tx_busy_until = start_thirds + FRAME_BITS * BIT_THIRDS;
@@ -208,7 +260,12 @@ impl IrModem {
                     if self.rx_log.len() == RX_LOG_MAX {
                         self.rx_log.remove(0);
                     }
-                    self.rx_log.push(RxByte { t: sample_thirds.div_ceil(3), byte: shift, framing_error: !bit, overrun });
+                    self.rx_log.push(RxByte {
+                        t: sample_thirds.div_ceil(3),
+                        byte: shift,
+                        framing_error: !bit,
+                        overrun,
+                    });
                     self.rx = Rx::Idle;
                 }
             }
@@ -217,7 +274,9 @@ impl IrModem {
 
     fn mark_deadline(&self) -> Option<u64> {
         match self.rx {
-            Rx::Frame { t0_thirds, next, .. } => Some(t0_thirds + next * BIT_THIRDS + MARK_DEADLINE),
+            Rx::Frame { t0_thirds, next, .. } => {
+                Some(t0_thirds + next * BIT_THIRDS + MARK_DEADLINE)
+            }
             Rx::Idle => None,
         }
     }
@@ -249,7 +308,8 @@ impl IrModem {
                         }
                     }
                     Rx::Frame { t0_thirds, next, .. } => {
-                        let idx = (b.t * 3).saturating_sub(t0_thirds).saturating_add(HALF) / BIT_THIRDS;
+                        let idx =
+                            (b.t * 3).saturating_sub(t0_thirds).saturating_add(HALF) / BIT_THIRDS;
                         if idx == next {
                             self.rx_bit(b.bit, s);
                         } // else: a second transmitter's bit in a slot already decided: lost
@@ -289,10 +349,12 @@ impl Device for IrModem {
             }
             Self::STATUS => {
                 let now3 = self.now_t * 3;
-                let carrier = self.last_carrier_t.is_some_and(|t| now3 < t * 3 + BIT_THIRDS * 3 / 2);
+                let carrier =
+                    self.last_carrier_t.is_some_and(|t| now3 < t * 3 + BIT_THIRDS * 3 / 2);
                 let mut s = self.status;
                 s = F_TX_EMPTY.put(s, self.tx_holding.is_none() as u8);
-                s = F_TX_IDLE.put(s, (self.tx_holding.is_none() && self.tx_busy_until <= now3) as u8);
+                s = F_TX_IDLE
+                    .put(s, (self.tx_holding.is_none() && self.tx_busy_until <= now3) as u8);
                 F_CARRIER.put(s, carrier as u8)
             }
             Self::CTRL => self.ctrl,
@@ -336,7 +398,8 @@ impl Device for IrModem {
     fn irq(&self) -> bool {
         let rx = F_RX_IE.get(self.ctrl) == 1 && F_RX_FULL.get(self.status) == 1;
         let tx = F_TX_IE.get(self.ctrl) == 1 && self.tx_holding.is_none();
-        let err = F_ERR_IE.get(self.ctrl) == 1 && (F_OVERRUN.get(self.status) | F_FRAMING.get(self.status)) == 1;
+        let err = F_ERR_IE.get(self.ctrl) == 1
+            && (F_OVERRUN.get(self.status) | F_FRAMING.get(self.status)) == 1;
         rx || tx || err
     }
 }

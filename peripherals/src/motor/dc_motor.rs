@@ -67,7 +67,12 @@ impl MotorParams {
     pub fn mismatched(&self, rng: &mut Pcg32, spread: f64) -> MotorParams {
         let spread = if spread.is_finite() { spread.clamp(0.0, 0.3) } else { 0.0 };
         let mut k = || 1.0 + spread * rng::gaussian(rng).clamp(-3.0, 3.0);
-        MotorParams { r_ohm: self.r_ohm * k(), ke_v_s_rad: self.ke_v_s_rad * k(), coulomb_nm: self.coulomb_nm * k(), ..*self }
+        MotorParams {
+            r_ohm: self.r_ohm * k(),
+            ke_v_s_rad: self.ke_v_s_rad * k(),
+            coulomb_nm: self.coulomb_nm * k(),
+            ..*self
+        }
     }
 
     /// Motor `index` of a robot seeded `seed`, with 3 % mismatch (stream MOTOR_MISMATCH + index).
@@ -78,7 +83,8 @@ impl MotorParams {
     /// Steady wheel speed in mm/s for a constant `volts` across the motor (forward).
     pub fn steady_speed_mm_s(&self, volts: f64) -> f64 {
         let kt = self.ke_v_s_rad;
-        let w = (kt * volts / self.r_ohm - self.coulomb_nm) / (kt * self.ke_v_s_rad / self.r_ohm + self.b_nm_s_rad);
+        let w = (kt * volts / self.r_ohm - self.coulomb_nm)
+            / (kt * self.ke_v_s_rad / self.r_ohm + self.b_nm_s_rad);
         w.max(0.0) / self.gear_ratio * self.wheel_radius_mm
     }
 

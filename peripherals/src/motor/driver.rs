@@ -11,16 +11,33 @@ use crate::error::PeripheralError;
 use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
 use crate::regs::{Access, Field, Register, RegisterBlock};
 
-const F_MODE: Field = Field::new("MODE", 6, 2, Access::RW, "0 coast, 1 forward, 2 reverse, 3 brake");
-const F_SPEED: Field = Field::new("SPEED", 0, 4, Access::RW, "PWM level 0..15, duty = SPEED/15 (forward/reverse only)");
+const F_MODE: Field =
+    Field::new("MODE", 6, 2, Access::RW, "0 coast, 1 forward, 2 reverse, 3 brake");
+const F_SPEED: Field = Field::new(
+    "SPEED",
+    0,
+    4,
+    Access::RW,
+    "PWM level 0..15, duty = SPEED/15 (forward/reverse only)",
+);
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "motor",
     title: "Motor driver, two channels (left, right)",
     registers: &[
-        Register { offset: 0, name: "LEFT", doc: "left motor mode and speed", fields: &[F_MODE, F_SPEED] },
-        Register { offset: 1, name: "RIGHT", doc: "right motor mode and speed", fields: &[F_MODE, F_SPEED] },
+        Register {
+            offset: 0,
+            name: "LEFT",
+            doc: "left motor mode and speed",
+            fields: &[F_MODE, F_SPEED],
+        },
+        Register {
+            offset: 1,
+            name: "RIGHT",
+            doc: "right motor mode and speed",
+            fields: &[F_MODE, F_SPEED],
+        },
         Register {
             offset: 2,
             name: "FAULTS",
@@ -57,7 +74,10 @@ impl MotorDriver {
     pub fn new(left: MotorParams, right: MotorParams) -> Self {
         MotorDriver {
             regs: [0; 2],
-            channels: [MotorChannel::new(Pwm::LEARNER, left, 6000.0), MotorChannel::new(Pwm::LEARNER, right, 6000.0)],
+            channels: [
+                MotorChannel::new(Pwm::LEARNER, left, 6000.0),
+                MotorChannel::new(Pwm::LEARNER, right, 6000.0),
+            ],
         }
     }
 

@@ -71,7 +71,11 @@ impl MotorChannel {
     /// Physical input: the motor supply (the 6 V step-up regulator).
     pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: u64) -> Result<(), PeripheralError> {
         if !(supply_mv.is_finite() && (0.0..=24_000.0).contains(&supply_mv)) {
-            return Err(PeripheralError::BadQuantity { what: "supply_mv", range: "[0, 24000]", value: supply_mv });
+            return Err(PeripheralError::BadQuantity {
+                what: "supply_mv",
+                range: "[0, 24000]",
+                value: supply_mv,
+            });
         }
         self.advance_to(now_t);
         self.supply_v = supply_mv / 1000.0;

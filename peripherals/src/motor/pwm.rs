@@ -53,7 +53,7 @@ mod tests {
         let p = Pwm::LEARNER;
         assert_eq!(p.period_t(), 960); // 15 x 64
         assert!((p.frequency_hz() - 8333.333).abs() < 0.001); // 8e6 / 960
-        // level 5: on for 5 x 64 = 320 T of each 960
+                                                              // level 5: on for 5 x 64 = 320 T of each 960
         assert_eq!(p.phase_at(0, 5), (true, 320));
         assert_eq!(p.phase_at(319, 5), (true, 320));
         assert_eq!(p.phase_at(320, 5), (false, 960));

@@ -66,10 +66,18 @@ impl EchoProfile {
     pub fn validate(&self) -> Result<(), PeripheralError> {
         for e in &self.echoes {
             if !(e.range_mm.is_finite() && e.range_mm >= 0.0) {
-                return Err(PeripheralError::BadQuantity { what: "echo range_mm", range: "[0, inf)", value: e.range_mm });
+                return Err(PeripheralError::BadQuantity {
+                    what: "echo range_mm",
+                    range: "[0, inf)",
+                    value: e.range_mm,
+                });
             }
             if !(e.amplitude_mv.is_finite() && e.amplitude_mv >= 0.0) {
-                return Err(PeripheralError::BadQuantity { what: "echo amplitude_mv", range: "[0, inf)", value: e.amplitude_mv });
+                return Err(PeripheralError::BadQuantity {
+                    what: "echo amplitude_mv",
+                    range: "[0, inf)",
+                    value: e.amplitude_mv,
+                });
             }
         }
         Ok(())
@@ -164,17 +172,29 @@ impl FrontEnd {
 
     /// Runs the comparator over one ping: the first tick (1-based) where the noisy envelope
     /// exceeds the threshold, or `None` for a time-out.
-    pub fn first_crossing(&self, profile: &EchoProfile, hold_min: bool, noise: &mut Pcg32) -> Option<u32> {
+    pub fn first_crossing(
+        &self,
+        profile: &EchoProfile,
+        hold_min: bool,
+        noise: &mut Pcg32,
+    ) -> Option<u32> {
         (1..=self.timeout_ticks).find(|&k| {
             let t_us = (k as u64 * self.tick_t) as f64 / crate::time::T_PER_US as f64;
-            let n = if self.noise_rms_mv > 0.0 { self.noise_rms_mv * rng::gaussian(noise) } else { 0.0 };
+            let n = if self.noise_rms_mv > 0.0 {
+                self.noise_rms_mv * rng::gaussian(noise)
+            } else {
+                0.0
+            };
             self.envelope_mv(profile, t_us) + n > self.threshold_mv(t_us, hold_min)
         })
     }
 
     /// Range in mm that `ticks` counter ticks stand for: ticks x tick x c / 2.
     pub fn ticks_to_mm(&self, ticks: u32) -> f64 {
-        ticks as f64 * (self.tick_t as f64 / crate::time::T_PER_US as f64) * SPEED_OF_SOUND_MM_PER_US / 2.0
+        ticks as f64
+            * (self.tick_t as f64 / crate::time::T_PER_US as f64)
+            * SPEED_OF_SOUND_MM_PER_US
+            / 2.0
     }
 }
 

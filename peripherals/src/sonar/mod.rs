@@ -56,12 +56,17 @@ pub fn count_to_mm(count: u16) -> f64 {
 }
 
 const F_IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt when DONE");
-const F_HOLD: Field = Field::new("HOLD_MIN", 3, 1, Access::RW, "1 = hold the threshold at Vmin (test mode)");
-const F_START: Field = Field::new("START", 2, 1, Access::W, "1 = start a ping on SET (ignored while BUSY or SET = 3)");
-const F_SET: Field = Field::new("SET", 0, 2, Access::RW, "0 forward, 1 front-left, 2 front-right, 3 none");
+const F_HOLD: Field =
+    Field::new("HOLD_MIN", 3, 1, Access::RW, "1 = hold the threshold at Vmin (test mode)");
+const F_START: Field =
+    Field::new("START", 2, 1, Access::W, "1 = start a ping on SET (ignored while BUSY or SET = 3)");
+const F_SET: Field =
+    Field::new("SET", 0, 2, Access::RW, "0 forward, 1 front-left, 2 front-right, 3 none");
 const F_BUSY: Field = Field::new("BUSY", 7, 1, Access::R, "ping in progress");
-const F_DONE: Field = Field::new("DONE", 6, 1, Access::W1C, "a ping ended (echo latched or time-out)");
-const F_TIMEOUT: Field = Field::new("TIMEOUT", 5, 1, Access::R, "last ping found nothing within 6.3 ms");
+const F_DONE: Field =
+    Field::new("DONE", 6, 1, Access::W1C, "a ping ended (echo latched or time-out)");
+const F_TIMEOUT: Field =
+    Field::new("TIMEOUT", 5, 1, Access::R, "last ping found nothing within 6.3 ms");
 const F_LAST: Field = Field::new("LAST_SET", 0, 2, Access::R, "set of the last ping");
 
 /// Register table.
@@ -69,19 +74,29 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "sonar",
     title: "Sonar controller, three sets",
     registers: &[
-        Register { offset: 0, name: "CTRL", doc: "set select, start, threshold mode, interrupt enable", fields: &[F_IE, F_HOLD, F_START, F_SET] },
-        Register { offset: 1, name: "STATUS", doc: "ping state", fields: &[F_BUSY, F_DONE, F_TIMEOUT, F_LAST] },
+        Register {
+            offset: 0,
+            name: "CTRL",
+            doc: "set select, start, threshold mode, interrupt enable",
+            fields: &[F_IE, F_HOLD, F_START, F_SET],
+        },
+        Register {
+            offset: 1,
+            name: "STATUS",
+            doc: "ping state",
+            fields: &[F_BUSY, F_DONE, F_TIMEOUT, F_LAST],
+        },
         Register {
             offset: 2,
             name: "RANGE_LO",
             doc: "latched range count, low byte (1 count = 4 us = 0.686 mm)",
-            fields: &[Field::new("RANGE", 0, 8, Access::R, "count bits 7..0")],
+            fields: &[Field::new("COUNT_L", 0, 8, Access::R, "count bits 7..0")],
         },
         Register {
             offset: 3,
             name: "RANGE_HI",
             doc: "latched range count, high byte (time-out latches 1575)",
-            fields: &[Field::new("RANGE", 0, 8, Access::R, "count bits 15..8")],
+            fields: &[Field::new("COUNT_H", 0, 8, Access::R, "count bits 15..8")],
         },
     ],
 };
@@ -141,7 +156,11 @@ impl Sonar {
     }
 
     /// Physical input: what `set` would hear if it pinged now.
-    pub fn set_echo_profile(&mut self, set: SonarSet, profile: EchoProfile) -> Result<(), PeripheralError> {
+    pub fn set_echo_profile(
+        &mut self,
+        set: SonarSet,
+        profile: EchoProfile,
+    ) -> Result<(), PeripheralError> {
         profile.validate()?;
         self.profiles[set as usize] = profile;
         Ok(())
