@@ -66,7 +66,8 @@ fn assemble(path: &Path) -> (Vec<u8>, Vec<(String, i64)>) {
 }
 
 fn table_image(path: &Path) -> (Vec<u8>, Vec<(String, i64)>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
+    let text =
+        std::fs::read_to_string(path).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
     match robo80_rom::eeprom::build_table(&path.display().to_string(), &text) {
         Ok(t) => (t.image.to_vec(), t.modes.iter().map(|(m, n)| (n.clone(), *m as i64)).collect()),
         Err(e) => fail(&e.to_string()),

@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "robo80", version, about = "Cycle-exact emulator of the Kelly & Keating (1998) learning robots")]
+#[command(
+    name = "robo80",
+    version,
+    about = "Cycle-exact emulator of the Kelly & Keating (1998) learning robots"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

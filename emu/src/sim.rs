@@ -25,8 +25,8 @@ use crate::scenario::{RobotKind, RomSource, Scenario};
 use crate::time::Tstates;
 use crate::world::{self, GilbertElliott, IrParams, SonarParams, Transducer, WheelSpeeds, World};
 use rand_pcg::Pcg32;
-use robo80_peripherals::sonar::acoustics::{WALL_REF_MM, WALL_REF_MV};
 use robo80_peripherals::ir::IrBit;
+use robo80_peripherals::sonar::acoustics::{WALL_REF_MM, WALL_REF_MV};
 use robo80_peripherals::sonar::{Echo, EchoProfile, SonarSet};
 use robo80_peripherals::Device;
 use serde::{Deserialize, Serialize};
@@ -182,7 +182,12 @@ pub fn derive_seed(seed: u64, stream: u64) -> u64 {
 const LINK_STREAM: u64 = 0x1000;
 const ROBOT_STREAM: u64 = 0x2000;
 
-fn load_image(spec_rom: &RomSource, kind: BuiltinKind, robot: usize, line: usize) -> Result<(Vec<u8>, BTreeMap<String, u16>), SimError> {
+fn load_image(
+    spec_rom: &RomSource,
+    kind: BuiltinKind,
+    robot: usize,
+    line: usize,
+) -> Result<(Vec<u8>, BTreeMap<String, u16>), SimError> {
     match spec_rom {
         RomSource::Builtin(name) => {
             let b = firmware::builtin(name).ok_or_else(|| SimError::UnknownBuiltin {
@@ -225,22 +230,31 @@ impl Sim {
             let robot = match spec.kind {
                 RobotKind::Learning => {
                     let (image, symbols) = load_image(&spec.rom, BuiltinKind::Rom, i, spec.line)?;
-                    let cfg = LearnerConfig { switches: spec.mode, ir_channel: spec.ir_channel.unwrap_or(0), seed };
+                    let cfg = LearnerConfig {
+                        switches: spec.mode,
+                        ir_channel: spec.ir_channel.unwrap_or(0),
+                        seed,
+                    };
                     SimRobot {
                         name: format!("robot{i}"),
                         kind: spec.kind,
-                        machine: Machine::Learning(Box::new(LearningRobot::new(&image, cfg).map_err(board)?)),
+                        machine: Machine::Learning(Box::new(
+                            LearningRobot::new(&image, cfg).map_err(board)?,
+                        )),
                         transducers: Transducer::learning_robot().to_vec(),
                         symbols,
                         ir_tx_log: Vec::new(),
                     }
                 }
                 RobotKind::Dwarf => {
-                    let (image, symbols) = load_image(&spec.rom, BuiltinKind::Eeprom, i, spec.line)?;
+                    let (image, symbols) =
+                        load_image(&spec.rom, BuiltinKind::Eeprom, i, spec.line)?;
                     SimRobot {
                         name: format!("dwarf{i}"),
                         kind: spec.kind,
-                        machine: Machine::Dwarf(Box::new(SevenDwarf::new(&image, spec.mode, seed).map_err(board)?)),
+                        machine: Machine::Dwarf(Box::new(
+                            SevenDwarf::new(&image, spec.mode, seed).map_err(board)?,
+                        )),
                         transducers: Transducer::dwarf().to_vec(),
                         symbols,
                         ir_tx_log: Vec::new(),
@@ -259,7 +273,15 @@ impl Sim {
                     let mut rng = Pcg32::new(derive_seed(scenario.seed, stream), stream);
                     let mut loss = GilbertElliott::default();
                     loss.randomise(&mut rng);
-                    links.push(Link { tx, rx, loss, rng, period: None, bits_sent: 0, bits_flipped: 0 });
+                    links.push(Link {
+                        tx,
+                        rx,
+                        loss,
+                        rng,
+                        period: None,
+                        bits_sent: 0,
+                        bits_flipped: 0,
+                    });
                 }
             }
         }
@@ -297,7 +319,8 @@ impl Sim {
         let end = self.now + QUANTUM_T;
         self.run_machines(end);
         self.exchange_ir(end);
-        let speeds: Vec<WheelSpeeds> = self.robots.iter_mut().map(|r| r.machine.wheel_speeds()).collect();
+        let speeds: Vec<WheelSpeeds> =
+            self.robots.iter_mut().map(|r| r.machine.wheel_speeds()).collect();
         self.world.step(&speeds, QUANTUM_T as f64 / crate::time::CPU_CLOCK_HZ as f64);
         for (i, body) in self.world.robots.iter().enumerate() {
             if body.collisions > self.collisions_seen[i] {
@@ -458,7 +481,12 @@ struct WorldView<'a> {
 }
 
 impl<'a> WorldView<'a> {
-    fn new(world: &'a World, body: usize, transducers: &'a [Transducer], params: &'a SonarParams) -> Self {
+    fn new(
+        world: &'a World,
+        body: usize,
+        transducers: &'a [Transducer],
+        params: &'a SonarParams,
+    ) -> Self {
         WorldView { world, body, transducers, params, scratch: Vec::new() }
     }
 }
@@ -478,7 +506,10 @@ impl Surroundings for WorldView<'_> {
             echoes: self
                 .scratch
                 .iter()
-                .map(|e| Echo { range_mm: e.range_mm, amplitude_mv: e.amplitude * ECHO_MV_PER_UNIT })
+                .map(|e| Echo {
+                    range_mm: e.range_mm,
+                    amplitude_mv: e.amplitude * ECHO_MV_PER_UNIT,
+                })
                 .collect(),
         }
     }

@@ -58,7 +58,13 @@ pub fn run(args: BenchArgs) -> ExitCode {
             }
         };
         let base = *idle_wall.get_or_insert(wall);
-        println!("{:<48} {:>10.3} {:>14.1} {:>11.1}x", name, wall, args.seconds / wall, wall / base);
+        println!(
+            "{:<48} {:>10.3} {:>14.1} {:>11.1}x",
+            name,
+            wall,
+            args.seconds / wall,
+            wall / base
+        );
     }
     println!("goal: the default scenario's 300 s in under 3 s wall (real-time factor 100x)");
     ExitCode::SUCCESS

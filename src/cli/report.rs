@@ -38,7 +38,11 @@ pub fn summary_text(title: &str, summary: &Summary, wall: Duration) -> String {
         );
     }
     if let Some(loss) = summary.packet_loss() {
-        let _ = writeln!(s, "packets lost: {:.1}% (lost / (received + lost), from the firmware's ID gaps)", 100.0 * loss);
+        let _ = writeln!(
+            s,
+            "packets lost: {:.1}% (lost / (received + lost), from the firmware's ID gaps)",
+            100.0 * loss
+        );
     }
     s
 }
@@ -86,7 +90,14 @@ pub fn write_results(dir: &Path, sim: &Sim, summary_txt: &str) -> Result<(), Str
     }
     let mut events = String::from("t_s,tstate,robot,event\n");
     for e in &sim.events {
-        let _ = writeln!(events, "{:.6},{},{},{}", e.t.as_secs_f64(), e.t.0, sim.robots[e.robot].name, e.what);
+        let _ = writeln!(
+            events,
+            "{:.6},{},{},{}",
+            e.t.as_secs_f64(),
+            e.t.0,
+            sim.robots[e.robot].name,
+            e.what
+        );
     }
     let summary = format!("# robo80 run\n\nseed {}\n\n```text\n{summary_txt}```\n", sim.seed);
     for (name, body) in [("poses.csv", poses), ("events.csv", events), ("summary.md", summary)] {
@@ -103,8 +114,10 @@ pub fn progress_bar(total_t: u64, quiet: bool) -> indicatif::ProgressBar {
     }
     let pb = indicatif::ProgressBar::new(total_t);
     pb.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% robot time {msg} (eta {eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% robot time {msg} (eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     pb
 }

@@ -61,7 +61,9 @@ pub fn run_scenario(mut scenario: Scenario, args: &RunArgs, title: &str) -> Resu
     }
     let seconds = args.seconds.unwrap_or(scenario.duration_s);
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e6) {
-        return Err(format!("--seconds must be a positive number of seconds up to 1e6, not {seconds}"));
+        return Err(format!(
+            "--seconds must be a positive number of seconds up to 1e6, not {seconds}"
+        ));
     }
     if args.threads == 0 {
         return Err("--threads must be at least 1".into());
@@ -83,7 +85,12 @@ pub fn run_scenario(mut scenario: Scenario, args: &RunArgs, title: &str) -> Resu
     let wall = started.elapsed();
     pb.finish_and_clear();
     let text = report::summary_text(
-        &format!("{title}: {} ({} robots, seed {})", scenario.name, sim.robots.len(), scenario.seed),
+        &format!(
+            "{title}: {} ({} robots, seed {})",
+            scenario.name,
+            sim.robots.len(),
+            scenario.seed
+        ),
         &sim.summary(),
         wall,
     );

@@ -43,8 +43,8 @@ pub struct SevenDwarf {
 impl SevenDwarf {
     /// A Dwarf with EEPROM image `image` (exactly 256 bytes) and mode switches `mode`.
     pub fn new(image: &[u8], mode: u8, seed: u64) -> Result<Self, BoardError> {
-        let eeprom =
-            Eeprom256::from_image(image).map_err(|_| BoardError::EepromSize { len: image.len() })?;
+        let eeprom = Eeprom256::from_image(image)
+            .map_err(|_| BoardError::EepromSize { len: image.len() })?;
         Ok(SevenDwarf {
             eeprom,
             sonar: DwarfSonar::new(seed),

@@ -243,8 +243,16 @@ enum Dev {
 }
 
 /// Blocks 0..7 of ports 00h-7Fh, in the order of [`portmap::LEARNER_PORTS`] (checked by a test).
-const BLOCKS: [Option<Dev>; 8] =
-    [Some(Dev::Intc), Some(Dev::Timer), Some(Dev::Sonar), Some(Dev::Motor), Some(Dev::Ir), Some(Dev::Panel), None, None];
+const BLOCKS: [Option<Dev>; 8] = [
+    Some(Dev::Intc),
+    Some(Dev::Timer),
+    Some(Dev::Sonar),
+    Some(Dev::Motor),
+    Some(Dev::Ir),
+    Some(Dev::Panel),
+    None,
+    None,
+];
 
 /// The 74HC138 decode: A7 = 0 enables it, A6..A4 pick the block, A3..A0 the register.
 #[inline(always)]
