@@ -15,6 +15,9 @@
 pub mod board;
 pub mod bus;
 pub mod cpm;
+/// robo80's core against iz80 (the `iz80` feature): programs, runners and the ratio table.
+#[cfg(feature = "iz80")]
+pub mod cpubench;
 pub mod firmware;
 pub mod scenario;
 pub mod selfcheck;

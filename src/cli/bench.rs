@@ -16,6 +16,10 @@ pub struct BenchArgs {
     /// Robot time per set-up, seconds.
     #[arg(long, default_value_t = 300.0)]
     pub seconds: f64,
+    /// Instead: robo80's Z80 core against iz80 on the same programs (instructions per second,
+    /// emulated MHz, the ratio), fastest of this many runs each.
+    #[arg(long, value_name = "REPS")]
+    pub cpu: Option<u32>,
 }
 
 fn one_robot(rom: &str) -> Result<Scenario, String> {
@@ -36,6 +40,18 @@ fn time_it(scenario: &Scenario, seconds: f64) -> Result<f64, String> {
 }
 
 pub fn run(args: BenchArgs) -> ExitCode {
+    if let Some(reps) = args.cpu {
+        return match robo80_emu::cpubench::compare(reps.max(1)) {
+            Ok(f) => {
+                print!("{}", robo80_emu::cpubench::table(&f, reps.max(1)));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("robo80 bench --cpu: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         eprintln!("robo80 bench: --seconds must be positive");
         return ExitCode::FAILURE;
