@@ -9,6 +9,7 @@ use crate::regs::RegisterBlock;
 ///   own time (no panic, no rewind).
 /// - `read`/`write` first catch the device up to `now_t`, then act at exactly that T-state.
 /// - An offset outside the register table reads `0xFF` (open bus) and ignores writes.
+/// - A `now_t` beyond [`crate::time::MAX_T`] (18,000 years) is treated as `MAX_T`.
 /// - Nothing panics, whatever the offsets, values and time steps.
 pub trait Device {
     /// The device's register table (offsets relative to its base port).

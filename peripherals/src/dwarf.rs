@@ -213,7 +213,7 @@ impl DwarfSonar {
 
     /// Catch up to `now_t`; returns true when the nibble was latched at least once.
     pub fn advance_to(&mut self, now_t: u64) -> bool {
-        self.now_t = self.now_t.max(now_t);
+        self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         let mut latched = false;
         // a long jump measures only the last cycle (the profiles did not change in between)
         let last_due = self.now_t.checked_sub(LATCH_OFFSET_T).map(|t| t / CYCLE_T);

@@ -13,6 +13,11 @@ pub const T_PER_US: u64 = 8;
 /// T-states per millisecond.
 pub const T_PER_MS: u64 = 8_000;
 
+/// The latest T-state a device keeps time to (u64::MAX / 4, 18,000 years at 8 MHz): a later
+/// `now_t` is treated as this, so internal sums (and the UART's thirds of a T-state) never
+/// overflow.
+pub const MAX_T: u64 = u64::MAX / 4;
+
 /// T-states to microseconds (for physics and reports).
 pub fn t_to_us(t: u64) -> f64 {
     t as f64 / T_PER_US as f64

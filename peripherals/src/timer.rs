@@ -257,6 +257,7 @@ impl Device for Timer {
     }
 
     fn advance_to(&mut self, now_t: u64) {
+        let now_t = now_t.min(crate::time::MAX_T);
         if now_t <= self.now_t {
             return;
         }

@@ -9,6 +9,7 @@ use robo80_peripherals::ir::{IrBit, IrModem};
 use robo80_peripherals::motor::{DwarfMotor, MotorDriver, MotorParams};
 use robo80_peripherals::panel::Panel;
 use robo80_peripherals::sonar::{Echo, EchoProfile, FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::time::MAX_T;
 use robo80_peripherals::timer::Timer;
 use robo80_peripherals::Device;
 
@@ -19,6 +20,8 @@ enum Op {
     Step(u64),
     /// Step back in time (must be treated as "now").
     Back(u64),
+    /// Jump to the end of time.
+    Far(u64),
 }
 
 fn op(max_step: u64) -> impl Strategy<Value = Op> {
@@ -27,6 +30,7 @@ fn op(max_step: u64) -> impl Strategy<Value = Op> {
         2 => (0u8..20).prop_map(Op::Read),
         3 => (0..max_step).prop_map(Op::Step),
         1 => (0u64..1000).prop_map(Op::Back),
+        1 => (0u64..1_000_000).prop_map(Op::Far),
     ]
 }
 
@@ -39,11 +43,18 @@ fn run(dev: &mut dyn Device, ops: &[Op], mut extra: impl FnMut(&mut dyn Device, 
                 dev.read(off, t);
             }
             Op::Step(dt) => {
-                t += dt;
+                t = t.saturating_add(dt);
                 dev.advance_to(t);
-                if let Some(e) = dev.next_event_t() {
-                    assert!(e >= t || e + 1 >= t, "next event {e} before now {t}");
+                if t <= MAX_T {
+                    if let Some(e) = dev.next_event_t() {
+                        assert!(e > t, "next event {e} not after now {t}");
+                    }
                 }
+            }
+            Op::Far(back) => {
+                t = t.max(u64::MAX - back);
+                dev.advance_to(t);
+                let _ = dev.next_event_t();
             }
             Op::Back(dt) => {
                 dev.read(0, t.saturating_sub(dt));

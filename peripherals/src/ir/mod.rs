@@ -196,6 +196,7 @@ impl IrModem {
 
     /// Physical input: bits arriving from the link, each flipped with `bit_error_prob`
     /// (drawn in the order given). Bits may arrive ahead of time; each is sampled at its middle.
+    /// Bits stamped after [`crate::time::MAX_T`] are dropped.
     pub fn receive_bits(
         &mut self,
         bits: &[IrBit],
@@ -204,7 +205,7 @@ impl IrModem {
         if !(0.0..=1.0).contains(&bit_error_prob) {
             return Err(PeripheralError::BadProbability(bit_error_prob));
         }
-        for b in bits {
+        for b in bits.iter().filter(|b| b.t <= crate::time::MAX_T) {
             let flip = bit_error_prob > 0.0 && rng::uniform01(&mut self.errors) < bit_error_prob;
             let b = IrBit { bit: b.bit ^ flip, ..*b };
             let at = self.rx_pending.partition_point(|p| p.t <= b.t);
@@ -382,7 +383,7 @@ impl Device for IrModem {
     }
 
     fn advance_to(&mut self, now_t: u64) {
-        self.now_t = self.now_t.max(now_t);
+        self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         let now3 = self.now_t * 3;
         self.advance_tx(now3);
         self.advance_rx(now3);

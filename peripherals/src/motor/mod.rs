@@ -98,6 +98,7 @@ impl MotorChannel {
     /// measures one PWM period's travel, skips whole periods adding that travel, and runs the
     /// last second: the cost stays bounded however far the board jumps.
     pub fn advance_to(&mut self, now_t: u64) {
+        let now_t = now_t.min(crate::time::MAX_T);
         if now_t.saturating_sub(self.now_t) > LONG_JUMP_T {
             let half = LONG_JUMP_T / 2;
             self.run_to(self.now_t + half);

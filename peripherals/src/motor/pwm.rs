@@ -33,9 +33,9 @@ impl Pwm {
 
     /// Whether the output is on at `t` for `level`, and the T-state at which that phase ends.
     pub fn phase_at(&self, t: u64, level: u8) -> (bool, u64) {
-        let period = self.period_t();
+        let period = self.period_t().max(1);
         let start = t - t % period;
-        let on_end = start + self.step_t * level.min(self.steps) as u64;
+        let on_end = (start + self.step_t * level.min(self.steps) as u64).min(start + period);
         if t < on_end {
             (true, on_end)
         } else {

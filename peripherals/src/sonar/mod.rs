@@ -235,7 +235,7 @@ impl Device for Sonar {
     }
 
     fn advance_to(&mut self, now_t: u64) {
-        self.now_t = self.now_t.max(now_t);
+        self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         if let Some(p) = self.active.take_if(|p| p.done_t <= self.now_t) {
             self.range = p.count;
             self.status = F_BUSY.put(self.status, 0);
