@@ -72,7 +72,8 @@ fn recursion_is_bounded() {
 
 #[test]
 fn a_condition_without_a_target_says_so() {
-    let e = assemble_source("c.asm", " jp nz\n call pe\n jr z\n", &MemLoader::default()).unwrap_err();
+    let e =
+        assemble_source("c.asm", " jp nz\n call pe\n jr z\n", &MemLoader::default()).unwrap_err();
     let d = &e.diagnostics;
     assert_eq!(d.error_count(), 3, "{}", e.render());
     assert!(d.errors().all(|x| x.message.contains("this is a condition")), "{}", e.render());
