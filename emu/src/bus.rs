@@ -30,7 +30,7 @@
 use crate::time::Tstates;
 
 /// The kind of machine cycle, for wait-state decisions and traces.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Cycle {
     Fetch,
     MemRead,

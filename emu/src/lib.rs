@@ -8,6 +8,7 @@
 //! - [`world`]: arenas, obstacles, kinematics, sonar and infrared physics.
 //! - [`scenario`]: scenario files.
 //! - [`firmware`]: the ROMs and EEPROM tables shipped with robo80, built at build time.
+//! - [`snapshot`]: save and restore a whole simulation, bit for bit.
 //! - [`sim`]: the world and all robots in lockstep on one clock.
 //! - [`cpm`]: a minimal CP/M environment for running test programs on the core.
 //! - [`selfcheck`]: the CPU self-check.
@@ -22,6 +23,7 @@ pub mod firmware;
 pub mod scenario;
 pub mod selfcheck;
 pub mod sim;
+pub mod snapshot;
 pub mod time;
 pub mod trace;
 pub mod world;

@@ -82,7 +82,7 @@ pub struct Scenario {
 }
 
 /// Which machine a robot is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RobotKind {
     /// The learning robot: Z80, three sonar sets, infrared modem.

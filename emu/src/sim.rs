@@ -43,7 +43,7 @@ pub const ECHO_MV_PER_UNIT: f64 = WALL_REF_MV * WALL_REF_MM / 500.0;
 const PACKET_COUNTERS: [&str; 4] = ["pkt_tx", "pkt_rx", "pkt_lost", "pkt_bad"];
 
 /// A robot's electronics.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub enum Machine {
     Learning(Box<LearningRobot>),
     Dwarf(Box<SevenDwarf>),
@@ -67,7 +67,7 @@ impl Machine {
 }
 
 /// One robot of the simulation.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SimRobot {
     pub name: String,
     pub kind: RobotKind,
@@ -126,7 +126,7 @@ pub struct PoseRecord {
 }
 
 /// How a run is carried out (none of it changes the results).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SimOptions {
     /// Threads for the robots' electronics (1 = all on the caller's thread).
     pub threads: usize,
@@ -154,7 +154,7 @@ pub enum SimError {
 }
 
 /// The world and its robots on one clock.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sim {
     pub world: World,
     pub robots: Vec<SimRobot>,

@@ -117,3 +117,35 @@ fn a_dwarf_in_avoid_mode_wanders_ten_minutes_with_few_collisions() {
     assert!(r.distance_mm > 100_000.0, "{r:?}");
     assert!(r.collisions <= 10, "{r:?}");
 }
+
+#[test]
+fn t1_plus_t2_equals_t1_save_load_t2_bit_for_bit() {
+    let sc = Scenario::paper();
+    let t1 = Tstates::from_ms(2_345);
+    let t2 = Tstates::from_ms(4_000);
+    // Straight through.
+    let mut straight = Sim::new(&sc, SimOptions::default()).unwrap();
+    straight.run_until(t1 + t2, |_| {});
+    // Through a snapshot file, taken mid-packet (the robots send continuously).
+    let mut first = Sim::new(&sc, SimOptions::default()).unwrap();
+    first.run_until(t1, |_| {});
+    let path = std::env::temp_dir().join(format!("robo80-snap-{}.json", std::process::id()));
+    robo80_emu::snapshot::save(&first, &path).unwrap();
+    drop(first);
+    let mut resumed = robo80_emu::snapshot::load(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    resumed.run_until(t1 + t2, |_| {});
+    assert_eq!(fingerprint(&straight), fingerprint(&resumed));
+    // The whole state, not only what the fingerprint shows.
+    assert_eq!(robo80_emu::snapshot::to_bytes(&straight), robo80_emu::snapshot::to_bytes(&resumed));
+}
+
+#[test]
+fn a_foreign_or_future_snapshot_is_refused_with_a_reason() {
+    let e = robo80_emu::snapshot::from_bytes(b"{\"format\": \"something\", \"version\": 1}").unwrap_err();
+    assert!(e.to_string().contains("not a robo80 snapshot"), "{e}");
+    let e = robo80_emu::snapshot::from_bytes(b"{\"format\": \"robo80-snapshot\", \"version\": 99}").unwrap_err();
+    assert!(e.to_string().contains("version 99"), "{e}");
+    let e = robo80_emu::snapshot::from_bytes(b"\x00\x01garbage").unwrap_err();
+    assert!(e.to_string().contains("not a robo80 snapshot"), "{e}");
+}

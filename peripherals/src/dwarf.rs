@@ -119,8 +119,9 @@ pub static DATA_LAYOUT: RegisterBlock = RegisterBlock {
 /// The 256-byte look-up table. Part: an AT28C16 (2K x 8 parallel EEPROM, 150 ns access) with
 /// A8-A10 tied low: a CPU-less board needs parallel outputs, and 150 ns is nothing next to a
 /// 25 ms cycle. Programming is done off-board; the model only loads an image.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Eeprom256 {
+    #[serde(with = "crate::serde_array")]
     image: [u8; 256],
 }
 
@@ -153,7 +154,7 @@ impl Eeprom256 {
 }
 
 /// The two sonar pairs (0 = left, 1 = right) and their 40 Hz 4-bit encoder.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct DwarfSonar {
     profiles: [EchoProfile; 2],
     noise: [Pcg32; 2],

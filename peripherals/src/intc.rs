@@ -66,7 +66,7 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
 };
 
 /// The daisy chain.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct InterruptController {
     sources: usize,
     vector_reg: u8,

@@ -37,6 +37,7 @@ pub mod panel;
 pub mod portmap;
 pub mod regs;
 pub mod rng;
+mod serde_array;
 pub mod sonar;
 pub mod time;
 pub mod timer;

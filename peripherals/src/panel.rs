@@ -26,7 +26,7 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
 };
 
 /// Switches and LEDs.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Panel {
     switches: u8,
     leds: u8,

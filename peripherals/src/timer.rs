@@ -100,7 +100,7 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
     registers: &TIMER_REGS,
 };
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 struct Channel {
     ctrl: u8,
     tc: u8,
@@ -137,7 +137,7 @@ impl Channel {
 }
 
 /// The four-channel timer.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Timer {
     ch: [Channel; CHANNELS],
     now_t: u64,

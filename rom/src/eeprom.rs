@@ -154,7 +154,12 @@ pub fn build_table(file: &str, text: &str) -> Result<EepromTable, TableErrors> {
         }
         if w[0].1.eq_ignore_ascii_case("mode") {
             let Some((col, num)) = w.get(1) else {
-                errors.push(err(line_no, raw.len() + 1, "expected a mode number 0..15".into(), raw));
+                errors.push(err(
+                    line_no,
+                    raw.len() + 1,
+                    "expected a mode number 0..15".into(),
+                    raw,
+                ));
                 continue;
             };
             match num.parse::<u8>().ok().filter(|&m| m <= 15) {
@@ -163,19 +168,30 @@ pub fn build_table(file: &str, text: &str) -> Result<EepromTable, TableErrors> {
                     current = None;
                 }
                 Some(m) => {
-                    let name = w.get(2).map(|(_, s)| s.trim_matches('"').to_string()).unwrap_or_default();
+                    let name =
+                        w.get(2).map(|(_, s)| s.trim_matches('"').to_string()).unwrap_or_default();
                     modes.push((m, name, line_no));
                     current = Some(m);
                 }
                 None => {
-                    errors.push(err(line_no, *col, format!("expected a mode number 0..15, found `{num}`"), raw));
+                    errors.push(err(
+                        line_no,
+                        *col,
+                        format!("expected a mode number 0..15, found `{num}`"),
+                        raw,
+                    ));
                     current = None;
                 }
             }
             continue;
         }
         let Some(mode) = current else {
-            errors.push(err(line_no, w[0].0, "expected `mode N` before the first entry".into(), raw));
+            errors.push(err(
+                line_no,
+                w[0].0,
+                "expected `mode N` before the first entry".into(),
+                raw,
+            ));
             continue;
         };
         if w.len() != 4 {
@@ -194,16 +210,34 @@ pub fn build_table(file: &str, text: &str) -> Result<EepromTable, TableErrors> {
         let right = motor(&w[3].1);
         let mut bad = false;
         if dirs.is_none() {
-            errors.push(err(line_no, w[0].0, format!("expected DIR `L`, `R` or `any`, found `{}`", w[0].1), raw));
+            errors.push(err(
+                line_no,
+                w[0].0,
+                format!("expected DIR `L`, `R` or `any`, found `{}`", w[0].1),
+                raw,
+            ));
             bad = true;
         }
         if ranges.is_none() {
-            errors.push(err(line_no, w[1].0, format!("expected RANGE 0..7, `a-b` or `any`, found `{}`", w[1].1), raw));
+            errors.push(err(
+                line_no,
+                w[1].0,
+                format!("expected RANGE 0..7, `a-b` or `any`, found `{}`", w[1].1),
+                raw,
+            ));
             bad = true;
         }
         for (k, m) in [(2, left), (3, right)] {
             if m.is_none() {
-                errors.push(err(line_no, w[k].0, format!("expected a motor command `F1`..`F7`, `R1`..`R7` or `S`, found `{}`", w[k].1), raw));
+                errors.push(err(
+                    line_no,
+                    w[k].0,
+                    format!(
+                        "expected a motor command `F1`..`F7`, `R1`..`R7` or `S`, found `{}`",
+                        w[k].1
+                    ),
+                    raw,
+                ));
                 bad = true;
             }
         }
@@ -226,7 +260,12 @@ pub fn build_table(file: &str, text: &str) -> Result<EepromTable, TableErrors> {
             .collect();
         if !missing.is_empty() {
             let src = text.lines().nth(line_no - 1).unwrap_or("");
-            errors.push(err(*line_no, 1, format!("mode {m} leaves sensor states undefined: {}", missing.join(" ")), src));
+            errors.push(err(
+                *line_no,
+                1,
+                format!("mode {m} leaves sensor states undefined: {}", missing.join(" ")),
+                src,
+            ));
         }
     }
     if errors.is_empty() {
@@ -248,7 +287,7 @@ mod tests {
         assert_eq!(t.image[0x20], 0xF3);
         assert_eq!(t.image[0x21], 0xF3);
         assert_eq!(t.image[0x22], 0xFF); // the default F7 F7
-        // R, range 5: address 0010_1_101 = 2Dh; S R1 = 0000 0001.
+                                         // R, range 5: address 0010_1_101 = 2Dh; S R1 = 0000 0001.
         assert_eq!(t.image[0x2D], 0x01);
         // Modes never mentioned: stopped.
         assert_eq!(t.image[0x00], 0x00);

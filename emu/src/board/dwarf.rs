@@ -18,7 +18,7 @@ use robo80_peripherals::motor::{DwarfMotor, MotorParams};
 use robo80_peripherals::sonar::SonarSet;
 
 /// One latch of the Dwarf's look-up loop, for traces and tests.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct DwarfLatch {
     pub t: Tstates,
     pub address: u8,
@@ -26,7 +26,7 @@ pub struct DwarfLatch {
 }
 
 /// A Seven Dwarf's electronics.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SevenDwarf {
     pub eeprom: Eeprom256,
     pub sonar: DwarfSonar,

@@ -47,7 +47,7 @@ impl Default for LearnerConfig {
 
 /// Everything on the board but the CPU: memory and devices. Implements [`Bus`] together with
 /// a [`Surroundings`] (see [`LearnerBus`]).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct LearnerHardware {
     rom: Box<[u8]>,
     ram: Box<[u8]>,
@@ -74,7 +74,7 @@ pub struct LearnerBus<'a, S: Surroundings> {
 }
 
 /// A learning robot's electronics.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct LearningRobot {
     pub cpu: Z80,
     pub hw: LearnerHardware,

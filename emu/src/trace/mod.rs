@@ -11,7 +11,7 @@ use crate::time::Tstates;
 use std::fmt;
 
 /// One machine cycle on the bus.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct BusEvent {
     /// T-state of the strobe (see the table in [`crate::bus`]).
     pub t: Tstates,
@@ -48,7 +48,7 @@ impl fmt::Display for BusEvent {
 }
 
 /// Which cycles a trace keeps.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum TraceFilter {
     /// I/O reads and writes and interrupt acknowledges.
     #[default]
@@ -58,7 +58,7 @@ pub enum TraceFilter {
 }
 
 /// A bounded record of bus events.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct BusTrace {
     pub filter: TraceFilter,
     pub events: Vec<BusEvent>,

@@ -70,7 +70,7 @@ use crate::bus::{Bus, Cycle};
 use crate::time::Tstates;
 
 /// The programmer-visible and hidden state of an NMOS Z80.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Registers {
     pub a: u8,
     pub f: u8,
@@ -149,7 +149,7 @@ pub(crate) const IX: u8 = 1;
 pub(crate) const IY: u8 = 2;
 
 /// What the last [`Z80::step`] did.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum StepKind {
     Instruction,
     /// One DD/FD prefix that was followed by another prefix.
@@ -160,7 +160,7 @@ pub enum StepKind {
 }
 
 /// An NMOS Z80.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Z80 {
     pub regs: Registers,
     /// The T-state at which the next machine cycle starts.

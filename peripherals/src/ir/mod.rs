@@ -42,7 +42,7 @@ pub fn bit_start_t(start_thirds: u64, k: u64) -> u64 {
 }
 
 /// One bit keyed onto (or received from) a carrier.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
 pub struct IrBit {
     /// T-state at which the bit starts.
     pub t: u64,
@@ -115,7 +115,7 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
     ],
 };
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 enum Rx {
     Idle,
     /// In a frame whose start bit began at `t0_thirds`; `next` is the next bit index (1..=9).
@@ -127,7 +127,7 @@ enum Rx {
 }
 
 /// A byte the receiver completed, for traces.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct RxByte {
     /// T-state of the stop bit's sample (when RX_FULL rises).
     pub t: u64,
@@ -137,7 +137,7 @@ pub struct RxByte {
 }
 
 /// The modem and UART.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct IrModem {
     now_t: u64,
     ctrl: u8,

@@ -34,7 +34,7 @@ use crate::rng;
 use rand_pcg::Pcg32;
 
 /// Motor, gearbox and wheel parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MotorParams {
     pub r_ohm: f64,
     pub l_h: f64,
@@ -95,7 +95,7 @@ impl MotorParams {
 }
 
 /// The motor's state.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct DcMotor {
     p: MotorParams,
     i_a: f64,

@@ -59,7 +59,7 @@ pub fn decode(value: u8) -> (DriveMode, u8) {
 }
 
 /// Left and right channels.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct MotorDriver {
     regs: [u8; 2],
     channels: [MotorChannel; 2],

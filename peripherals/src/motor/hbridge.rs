@@ -21,7 +21,7 @@
 //! MOSFETs, whose on-resistance (about 0.1 ohm) is lumped into the motor's R.
 
 /// The four gate signals.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Gates {
     pub q1: bool,
     pub q2: bool,
@@ -34,7 +34,7 @@ impl Gates {
 }
 
 /// What the bridge does to the motor.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum BridgeState {
     /// Supply across the motor: +1 forward, -1 reverse.
     Drive(i8),
@@ -43,7 +43,7 @@ pub enum BridgeState {
 }
 
 /// The bridge, counting shoot-through faults.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct HBridge {
     faults: u64,
 }

@@ -20,7 +20,7 @@ use crate::error::PeripheralError;
 pub const LONG_JUMP_T: u64 = 16_000_000;
 
 /// What the driver logic asks of its bridge.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum DriveMode {
     /// All four switches off.
     Coast,
@@ -36,7 +36,7 @@ pub enum DriveMode {
 /// Q3+Q2 reverse); during the off-phase it brakes (Q2+Q4), so the current recirculates
 /// through the low side and speed is close to linear in duty. The PWM counter runs free from
 /// T = 0, so a period always starts at a multiple of the period.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct MotorChannel {
     pwm: Pwm,
     bridge: HBridge,

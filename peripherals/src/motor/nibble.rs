@@ -10,7 +10,7 @@
 use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
 
 /// One Dwarf motor channel.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct DwarfMotor {
     channel: MotorChannel,
     nibble: u8,

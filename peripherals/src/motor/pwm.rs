@@ -9,7 +9,7 @@
 //! 74HC161 counter with a 4-bit comparator (74HC85) makes them.
 
 /// The generator.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Pwm {
     pub step_t: u64,
     pub steps: u8,

@@ -39,14 +39,14 @@ pub fn wall_echo_mv(range_mm: f64) -> f64 {
 }
 
 /// One echo the world computed for a sonar set: target range and envelope amplitude.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Echo {
     pub range_mm: f64,
     pub amplitude_mv: f64,
 }
 
 /// Everything a set would hear from one ping: the world's echo list.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EchoProfile {
     pub echoes: Vec<Echo>,
 }
@@ -85,7 +85,7 @@ impl EchoProfile {
 }
 
 /// The front end's parameters (defaults: the learning robot's sonar, see docs/hardware.md).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FrontEnd {
     /// Burst length in cycles of 40 kHz (one cycle = 25 us = 200 T).
     pub burst_cycles: u32,

@@ -31,7 +31,7 @@ use crate::rng;
 use rand_pcg::Pcg32;
 
 /// The three sets, numbered as in CTRL.SET.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
 pub enum SonarSet {
     Forward = 0,
     FrontLeft = 1,
@@ -102,7 +102,7 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
 };
 
 /// What one ping did, for traces and snapshots.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PingRecord {
     pub set: SonarSet,
     pub start_t: u64,
@@ -116,7 +116,7 @@ pub struct PingRecord {
 }
 
 /// The controller.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sonar {
     fe: FrontEnd,
     ctrl: u8,
