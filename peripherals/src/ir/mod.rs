@@ -42,7 +42,9 @@ pub fn bit_start_t(start_thirds: u64, k: u64) -> u64 {
 }
 
 /// One bit keyed onto (or received from) a carrier.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub struct IrBit {
     /// T-state at which the bit starts.
     pub t: u64,

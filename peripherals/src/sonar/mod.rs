@@ -31,7 +31,9 @@ use crate::rng;
 use rand_pcg::Pcg32;
 
 /// The three sets, numbered as in CTRL.SET.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub enum SonarSet {
     Forward = 0,
     FrontLeft = 1,

@@ -1,0 +1,57 @@
+//! Device costs per simulated unit: one sonar ping, one second of a motor channel, one UART
+//! byte through a transmitter and a receiver.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use robo80_peripherals::ir::IrModem;
+use robo80_peripherals::motor::{MotorDriver, MotorParams};
+use robo80_peripherals::sonar::{EchoProfile, FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::Device;
+
+fn sonar_ping(c: &mut Criterion) {
+    let mut s = Sonar::new(FrontEnd::default(), 1);
+    s.set_echo_profile(SonarSet::Forward, EchoProfile::wall(999.0)).unwrap();
+    let mut t = 0;
+    c.bench_function("sonar ping, wall at 999 mm", |b| {
+        b.iter(|| {
+            s.write(Sonar::CTRL, 0x04, t);
+            t = s.next_event_t().unwrap();
+            s.advance_to(t);
+            black_box(s.read(Sonar::RANGE_LO, t));
+        })
+    });
+}
+
+fn motor_second(c: &mut Criterion) {
+    let mut d = MotorDriver::new(MotorParams::NOMINAL, MotorParams::NOMINAL);
+    d.write(MotorDriver::LEFT, 0x40 | 7, 0);
+    d.write(MotorDriver::RIGHT, 0x80 | 11, 0);
+    let mut t = 0;
+    c.bench_function("motor driver, 1 s simulated in 1 ms steps", |b| {
+        b.iter(|| {
+            for _ in 0..1000 {
+                t += 8_000;
+                d.advance_to(t);
+            }
+            black_box(d.wheel_speeds_mm_s());
+        })
+    });
+}
+
+fn uart_byte(c: &mut Criterion) {
+    let mut a = IrModem::new(0, 1);
+    let mut r = IrModem::new(0, 2);
+    let mut t = 0;
+    c.bench_function("IR modem, one byte tx -> rx", |b| {
+        b.iter(|| {
+            a.write(IrModem::DATA, 0x5A, t);
+            r.receive_bits(&a.take_tx_bits(), 0.01).unwrap();
+            t += 70_000;
+            r.advance_to(t);
+            a.advance_to(t);
+            black_box(r.read(IrModem::DATA, t));
+        })
+    });
+}
+
+criterion_group!(benches, sonar_ping, motor_second, uart_byte);
+criterion_main!(benches);
