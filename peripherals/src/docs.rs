@@ -61,6 +61,19 @@ mod tests {
     }
 
     #[test]
+    fn regenerate_replaces_only_inside_markers() {
+        let mut doc = String::from("# head\n");
+        for (name, _) in generated_blocks() {
+            doc.push_str(&format!("<!-- BEGIN generated:{name} -->\nstale\n<!-- END generated:{name} -->\nhand text {name}\n"));
+        }
+        let new = regenerate(&doc).unwrap();
+        assert!(!new.contains("stale"));
+        assert!(new.starts_with("# head\n") && new.contains("hand text sonar\n"));
+        assert!(new.contains("| 2 | START | W | 1 = start a ping on SET"));
+        assert_eq!(regenerate(&new).unwrap(), new, "idempotent");
+    }
+
+    #[test]
     fn missing_marker_is_reported() {
         let err = regenerate("nothing here").unwrap_err();
         assert!(err.contains("BEGIN generated:intc"), "{err}");
