@@ -54,6 +54,8 @@ pub fn run(args: DwarfsArgs) -> ExitCode {
         force: args.force,
         threads: 1,
         quiet: args.quiet,
+        save_snapshot: None,
+        resume: None,
     };
     match run_scenario(sc, &run_args, &format!("robo80 dwarfs (mode {})", args.mode)) {
         Ok(()) => ExitCode::SUCCESS,

@@ -32,9 +32,34 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Save the whole simulation to this file at the end (resume it with --resume).
+    #[arg(long, value_name = "FILE")]
+    pub save_snapshot: Option<PathBuf>,
+    /// Continue a saved simulation for --seconds more (the scenario comes from the snapshot).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "seed"])]
+    pub resume: Option<PathBuf>,
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
+    if let Some(path) = &args.resume {
+        let result = robo80_emu::snapshot::load(path)
+            .map_err(|e| match e {
+                robo80_emu::snapshot::SnapshotError::Io { .. } => e.to_string(),
+                _ => format!("{}: {e}", path.display()),
+            })
+            .and_then(|sim| {
+                let seconds = args.seconds.unwrap_or(60.0);
+                let title = format!("robo80 run (resumed from {})", path.display());
+                run_sim(sim, seconds, &args, &title)
+            });
+        return match result {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("robo80 run: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let scenario = match &args.scenario {
         None => Scenario::paper(),
         Some(path) => match Scenario::from_file(path) {
@@ -60,42 +85,47 @@ pub fn run_scenario(mut scenario: Scenario, args: &RunArgs, title: &str) -> Resu
         scenario.seed = seed;
     }
     let seconds = args.seconds.unwrap_or(scenario.duration_s);
+    if args.threads == 0 {
+        return Err("--threads must be at least 1".into());
+    }
+    let options = SimOptions { threads: args.threads, ..SimOptions::default() };
+    let sim = Sim::new(&scenario, options).map_err(|e| format!("{}: {e}", scenario.name))?;
+    let title =
+        format!("{title}: {} ({} robots, seed {})", scenario.name, sim.robots.len(), scenario.seed);
+    run_sim(sim, seconds, args, &title)
+}
+
+/// Runs `sim` for `seconds` more of robot time, with progress, summary, results folder and
+/// the snapshot if asked.
+fn run_sim(mut sim: Sim, seconds: f64, args: &RunArgs, title: &str) -> Result<(), String> {
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e6) {
         return Err(format!(
             "--seconds must be a positive number of seconds up to 1e6, not {seconds}"
         ));
     }
-    if args.threads == 0 {
-        return Err("--threads must be at least 1".into());
-    }
+    sim.options.threads = args.threads.max(1);
     let dir = report::results_dir(args.out.as_deref(), args.force)?;
-    let options = SimOptions { threads: args.threads, ..SimOptions::default() };
-    let mut sim = Sim::new(&scenario, options).map_err(|e| format!("{}: {e}", scenario.name))?;
-    let until = Tstates((seconds * robo80_emu::time::CPU_CLOCK_HZ as f64).round() as u64);
-    let pb = report::progress_bar(until.0, args.quiet);
+    let start = sim.now;
+    let until = start + Tstates((seconds * robo80_emu::time::CPU_CLOCK_HZ as f64).round() as u64);
+    let pb = report::progress_bar(until.0 - start.0, args.quiet);
     let started = Instant::now();
     let mut next_tick = 0u64;
     sim.run_until(until, |now| {
         if now.0 >= next_tick {
-            pb.set_position(now.0.min(until.0));
+            pb.set_position(now.0.min(until.0) - start.0);
             pb.set_message(format!("{:.1} s", now.as_secs_f64()));
             next_tick = now.0 + 8_000_000;
         }
     });
     let wall = started.elapsed();
     pb.finish_and_clear();
-    let text = report::summary_text(
-        &format!(
-            "{title}: {} ({} robots, seed {})",
-            scenario.name,
-            sim.robots.len(),
-            scenario.seed
-        ),
-        &sim.summary(),
-        wall,
-    );
+    let text = report::summary_text(title, &sim.summary(), wall);
     print!("{text}");
     report::write_results(&dir, &sim, &text)?;
     println!("results in {}", dir.display());
+    if let Some(path) = &args.save_snapshot {
+        robo80_emu::snapshot::save(&sim, path).map_err(|e| e.to_string())?;
+        println!("snapshot in {} (robot time {:.3} s)", path.display(), sim.now.as_secs_f64());
+    }
     Ok(())
 }
