@@ -112,7 +112,11 @@ fn a_dwarf_in_avoid_mode_wanders_ten_minutes_with_few_collisions() {
     let sc = Scenario::parse(toml, "dwarf.toml").unwrap();
     let sim = run(&sc, 600.0, 1);
     let r = &sim.summary().robots[0];
-    println!("dwarf avoid, 600 s: {:.1} m driven, {} collisions", r.distance_mm / 1000.0, r.collisions);
+    println!(
+        "dwarf avoid, 600 s: {:.1} m driven, {} collisions",
+        r.distance_mm / 1000.0,
+        r.collisions
+    );
     // Most of 600 s at up to 1 m/s: well over 100 m; "few" collisions: at most one a minute.
     assert!(r.distance_mm > 100_000.0, "{r:?}");
     assert!(r.collisions <= 10, "{r:?}");
@@ -142,9 +146,11 @@ fn t1_plus_t2_equals_t1_save_load_t2_bit_for_bit() {
 
 #[test]
 fn a_foreign_or_future_snapshot_is_refused_with_a_reason() {
-    let e = robo80_emu::snapshot::from_bytes(b"{\"format\": \"something\", \"version\": 1}").unwrap_err();
+    let e = robo80_emu::snapshot::from_bytes(b"{\"format\": \"something\", \"version\": 1}")
+        .unwrap_err();
     assert!(e.to_string().contains("not a robo80 snapshot"), "{e}");
-    let e = robo80_emu::snapshot::from_bytes(b"{\"format\": \"robo80-snapshot\", \"version\": 99}").unwrap_err();
+    let e = robo80_emu::snapshot::from_bytes(b"{\"format\": \"robo80-snapshot\", \"version\": 99}")
+        .unwrap_err();
     assert!(e.to_string().contains("version 99"), "{e}");
     let e = robo80_emu::snapshot::from_bytes(b"\x00\x01garbage").unwrap_err();
     assert!(e.to_string().contains("not a robo80 snapshot"), "{e}");

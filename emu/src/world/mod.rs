@@ -243,7 +243,8 @@ impl World {
             // swings about it until it is clear (a robot grazing a wall turns along it
             // rather than sticking to it). The swing for the rest of the step is the travel
             // left over the chassis length.
-            let left_mm = chassis.max_point_travel_mm(w, dt_s) * (1.0 - (done as f64 + lo) / n as f64);
+            let left_mm =
+                chassis.max_point_travel_mm(w, dt_s) * (1.0 - (done as f64 + lo) / n as f64);
             pose = self.pivot_clear(index, pose, w, left_mm);
             break;
         }
@@ -273,7 +274,9 @@ impl World {
         let run = |p: Pose| -> u32 {
             [2.0, 8.0, 32.0, 128.0]
                 .iter()
-                .take_while(|&&mm| self.obstruction(index, chassis.integrate(p, w, mm / v.abs())).is_none())
+                .take_while(|&&mm| {
+                    self.obstruction(index, chassis.integrate(p, w, mm / v.abs())).is_none()
+                })
                 .count() as u32
         };
         let mut best: Option<(u32, Pose)> = None;

@@ -59,7 +59,10 @@ impl Transducer {
     /// specular echo to one pair. (At +/-30 degrees with 40 degree beams a Dwarf grazing a
     /// wall heard nothing and drove into it.)
     pub fn dwarf() -> [Transducer; 2] {
-        let pair = |y_mm: f64, angle_deg: f64| Transducer { beam_width_deg: 50.0, ..Transducer::new(100.0, y_mm, angle_deg) };
+        let pair = |y_mm: f64, angle_deg: f64| Transducer {
+            beam_width_deg: 50.0,
+            ..Transducer::new(100.0, y_mm, angle_deg)
+        };
         [pair(35.0, 45.0), pair(-35.0, -45.0)]
     }
 

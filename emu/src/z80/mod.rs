@@ -70,7 +70,9 @@ use crate::bus::{Bus, Cycle};
 use crate::time::Tstates;
 
 /// The programmer-visible and hidden state of an NMOS Z80.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub struct Registers {
     pub a: u8,
     pub f: u8,
