@@ -5,6 +5,7 @@
 //! 3 s wall on one core.
 
 use super::dwarfs;
+use super::report::{say, say_line};
 use robo80_emu::scenario::Scenario;
 use robo80_emu::sim::{Sim, SimOptions};
 use robo80_emu::Tstates;
@@ -43,7 +44,7 @@ pub fn run(args: BenchArgs) -> ExitCode {
     if let Some(reps) = args.cpu {
         return match robo80_emu::cpubench::compare(reps.max(1)) {
             Ok(f) => {
-                print!("{}", robo80_emu::cpubench::table(&f, reps.max(1)));
+                say(&robo80_emu::cpubench::table(&f, reps.max(1)));
                 ExitCode::SUCCESS
             }
             Err(e) => {
@@ -62,8 +63,8 @@ pub fn run(args: BenchArgs) -> ExitCode {
         ("a Seven Dwarf, avoid mode", dwarfs::scenario(0, 7, args.seconds)),
         ("default scenario: two learning robots", Ok(Scenario::paper())),
     ];
-    println!("robo80 bench: {:.0} s of robot time per set-up, one thread", args.seconds);
-    println!("{:<48} {:>10} {:>14} {:>12}", "set-up", "wall_s", "real_time_x", "vs_idle");
+    say_line(&format!("robo80 bench: {:.0} s of robot time per set-up, one thread", args.seconds));
+    say_line(&format!("{:<48} {:>10} {:>14} {:>12}", "set-up", "wall_s", "real_time_x", "vs_idle"));
     let mut idle_wall = None;
     for (name, sc) in setups {
         let wall = match sc.and_then(|sc| time_it(&sc, args.seconds)) {
@@ -74,14 +75,14 @@ pub fn run(args: BenchArgs) -> ExitCode {
             }
         };
         let base = *idle_wall.get_or_insert(wall);
-        println!(
+        say_line(&format!(
             "{:<48} {:>10.3} {:>14.1} {:>11.1}x",
             name,
             wall,
             args.seconds / wall,
             wall / base
-        );
+        ));
     }
-    println!("goal: the default scenario's 300 s in under 3 s wall (real-time factor 100x)");
+    say_line("goal: the default scenario's 300 s in under 3 s wall (real-time factor 100x)");
     ExitCode::SUCCESS
 }

@@ -6,6 +6,19 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+/// Writes `text` to standard output. A closed pipe (`robo80 run | head`) is not an error worth
+/// a panic: the rest of the output is dropped quietly.
+pub fn say(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
+}
+
+/// `say` with a line break.
+pub fn say_line(text: &str) {
+    say(&format!("{text}\n"));
+}
+
 /// The summary as text: robot time, wall time, real-time factor, and per robot the distance
 /// driven, collisions, packets sent and lost.
 pub fn summary_text(title: &str, summary: &Summary, wall: Duration) -> String {

@@ -120,12 +120,16 @@ fn run_sim(mut sim: Sim, seconds: f64, args: &RunArgs, title: &str) -> Result<()
     let wall = started.elapsed();
     pb.finish_and_clear();
     let text = report::summary_text(title, &sim.summary(), wall);
-    print!("{text}");
+    report::say(&text);
     report::write_results(&dir, &sim, &text)?;
-    println!("results in {}", dir.display());
+    report::say_line(&format!("results in {}", dir.display()));
     if let Some(path) = &args.save_snapshot {
         robo80_emu::snapshot::save(&sim, path).map_err(|e| e.to_string())?;
-        println!("snapshot in {} (robot time {:.3} s)", path.display(), sim.now.as_secs_f64());
+        report::say_line(&format!(
+            "snapshot in {} (robot time {:.3} s)",
+            path.display(),
+            sim.now.as_secs_f64()
+        ));
     }
     Ok(())
 }

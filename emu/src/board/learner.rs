@@ -138,16 +138,13 @@ impl LearnerHardware {
         self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
     }
 
-    /// Copies the devices' request lines (as of their own time) into the chain.
+    /// Copies the devices' request lines (as of their own time) into the chain, in the order
+    /// of [`LEARNER_IRQS`] (checked by a test): IR, sonar, timer channels 0-3.
     fn update_requests(&mut self) {
-        for (k, src) in LEARNER_IRQS.iter().enumerate() {
-            let level = match src.device {
-                "ir" => self.ir.irq(),
-                "sonar" => self.sonar.irq(),
-                "timer" => self.timer.channel_irq(k.saturating_sub(2)),
-                _ => false,
-            };
-            self.intc.set_request(src.source as usize, level);
+        self.intc.set_request(SRC_IR, self.ir.irq());
+        self.intc.set_request(SRC_SONAR, self.sonar.irq());
+        for ch in 0..TIMER_SOURCES {
+            self.intc.set_request(SRC_TIMER0 + ch, self.timer.channel_irq(ch));
         }
         self.int_level = self.intc.int_line();
     }
@@ -263,6 +260,12 @@ fn decode(port: u16) -> Option<(Dev, u8)> {
     }
     BLOCKS[(p >> 4) as usize].map(|d| (d, p & 0x0F))
 }
+
+/// Positions in the daisy chain ([`LEARNER_IRQS`]).
+const SRC_IR: usize = 0;
+const SRC_SONAR: usize = 1;
+const SRC_TIMER0: usize = 2;
+const TIMER_SOURCES: usize = 4;
 
 /// CTRL.START of the sonar controller.
 const SONAR_START: u8 = 0x04;
@@ -397,5 +400,19 @@ mod tests {
             assert_eq!(fast, table, "port {port:#04x}");
         }
         assert_eq!(LEARNER_PORTS.len(), BLOCKS.iter().flatten().count());
+    }
+
+    #[test]
+    fn the_chain_positions_agree_with_the_interrupt_table() {
+        let pos = |dev: &str, line: &str| {
+            LEARNER_IRQS.iter().find(|q| q.device == dev && q.line.contains(line)).unwrap().source
+                as usize
+        };
+        assert_eq!(pos("ir", "irq"), SRC_IR);
+        assert_eq!(pos("sonar", "irq"), SRC_SONAR);
+        for ch in 0..TIMER_SOURCES {
+            assert_eq!(pos("timer", &format!("channel_irq({ch})")), SRC_TIMER0 + ch);
+        }
+        assert_eq!(LEARNER_IRQS.len(), 2 + TIMER_SOURCES);
     }
 }

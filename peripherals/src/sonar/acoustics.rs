@@ -126,6 +126,11 @@ impl Default for FrontEnd {
     }
 }
 
+/// Decay time constants after which a pulse is left out of the envelope (e^-30 < 1e-13).
+pub const NEGLIGIBLE_TAUS: f64 = 30.0;
+/// Noise is drawn only where the envelope is within this many sigma of the threshold.
+pub const NOISE_SIGMAS: f64 = 8.0;
+
 /// T-states of one 40 kHz cycle: 8 MHz / 40 kHz = 200.
 pub const CYCLE_40KHZ_T: u64 = 200;
 
@@ -172,21 +177,58 @@ impl FrontEnd {
 
     /// Runs the comparator over one ping: the first tick (1-based) where the noisy envelope
     /// exceeds the threshold, or `None` for a time-out.
+    ///
+    /// Cost: a ping is evaluated tick by tick (1,575 ticks), so the work per tick is kept
+    /// small. A pulse more than [`NEGLIGIBLE_TAUS`] time constants into its decay adds under
+    /// e^-30 of its amplitude (under 1e-10 mV) and is left out; the noise sample of a tick is
+    /// drawn only where it could matter, when the envelope is within [`NOISE_SIGMAS`] sigma of
+    /// the threshold (a larger excursion has probability 6e-16). The threshold's exponential
+    /// is advanced by one multiplication per tick.
     pub fn first_crossing(
         &self,
         profile: &EchoProfile,
         hold_min: bool,
         noise: &mut Pcg32,
     ) -> Option<u32> {
-        (1..=self.timeout_ticks).find(|&k| {
-            let t_us = (k as u64 * self.tick_t) as f64 / crate::time::T_PER_US as f64;
+        let tick_us = self.tick_t as f64 / crate::time::T_PER_US as f64;
+        let tb = self.burst_us();
+        let ring_end_us = tb + NEGLIGIBLE_TAUS * self.ring_tau_us;
+        let echo_len_us = tb + NEGLIGIBLE_TAUS * self.rise_us;
+        let arrivals: Vec<(f64, f64)> = profile
+            .echoes
+            .iter()
+            .map(|e| (2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US, e.amplitude_mv))
+            .collect();
+        let decay = (-tick_us / self.tau_us).exp();
+        let mut excess = self.v0_mv - self.vmin_mv;
+        let margin = NOISE_SIGMAS * self.noise_rms_mv;
+        for k in 1..=self.timeout_ticks {
+            let t_us = k as f64 * tick_us;
+            excess *= decay;
+            let threshold = if hold_min { self.vmin_mv } else { self.vmin_mv + excess };
+            let mut e = 0.0;
+            if t_us < ring_end_us {
+                e += self.pulse(self.crosstalk_mv, t_us, self.ring_tau_us);
+            }
+            for &(te, amp) in &arrivals {
+                let dt = t_us - te;
+                if (0.0..echo_len_us).contains(&dt) {
+                    e += self.pulse(amp, dt, self.rise_us);
+                }
+            }
+            if e + margin <= threshold {
+                continue; // no draw: the noise cannot reach the threshold here
+            }
             let n = if self.noise_rms_mv > 0.0 {
                 self.noise_rms_mv * rng::gaussian(noise)
             } else {
                 0.0
             };
-            self.envelope_mv(profile, t_us) + n > self.threshold_mv(t_us, hold_min)
-        })
+            if e + n > threshold {
+                return Some(k);
+            }
+        }
+        None
     }
 
     /// Range in mm that `ticks` counter ticks stand for: ticks x tick x c / 2.
