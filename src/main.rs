@@ -26,6 +26,8 @@ enum Command {
     Dwarfs(cli::dwarfs::DwarfsArgs),
     /// Measure the simulation's real-time factor (idle, busy, Dwarf, default scenario).
     Bench(cli::bench::BenchArgs),
+    /// Run a ROM on the learning robot's board and show every port access with its T-state.
+    Trace(cli::trace::TraceArgs),
     /// Run a CP/M program (.COM) on the Z80 core, e.g. ZEXDOC or ZEXALL.
     Cpm(cli::cpm::CpmArgs),
     /// Assemble Z80 source into a ROM image (with listing and symbols on request).
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => cli::run::run(args),
         Some(Command::Dwarfs(args)) => cli::dwarfs::run(args),
         Some(Command::Bench(args)) => cli::bench::run(args),
+        Some(Command::Trace(args)) => cli::trace::run(args),
         Some(Command::Cpm(args)) => cli::cpm::run(args),
         Some(Command::Asm(args)) => cli::asm::run(args),
         Some(Command::Disasm(args)) => cli::disasm::run(args),

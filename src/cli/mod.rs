@@ -6,3 +6,4 @@ pub mod disasm;
 pub mod dwarfs;
 pub mod report;
 pub mod run;
+pub mod trace;

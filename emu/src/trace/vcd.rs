@@ -1,9 +1,13 @@
 //! VCD (IEEE 1364 value change dump) output: waveforms of bus traces and device signals.
 //!
-//! The timescale is one T-state, 125 ns, so a viewer's cursor reads T-states directly. Each
-//! signal is a named wire of 1 to 16 bits; changes are written in time order.
+//! VCD allows only 1, 10 or 100 units as a timescale, so times are written in nanoseconds:
+//! T-state `t` at `#{125 t}` (8 MHz), and a viewer's cursor reads real time. Each signal is a
+//! named wire of 1 to 64 bits; changes are written in time order.
 
 use std::fmt::Write as _;
+
+/// Nanoseconds per T-state at 8 MHz.
+const NS_PER_T: u64 = 1_000_000_000 / crate::time::CPU_CLOCK_HZ;
 
 /// One signal: a name, its width and its changes (T-state, value), in time order.
 #[derive(Clone, Debug)]
@@ -31,7 +35,7 @@ pub fn write_vcd(scope: &str, signals: &[Signal]) -> String {
     let mut out = String::new();
     out.push_str("$date robo80 $end\n$version robo80 ");
     out.push_str(env!("CARGO_PKG_VERSION"));
-    out.push_str(" $end\n$timescale 125 ns $end\n");
+    out.push_str(" $end\n$timescale 1 ns $end\n");
     let _ = writeln!(out, "$scope module {scope} $end");
     let ids: Vec<String> = (0..signals.len()).map(identifier).collect();
     for (s, id) in signals.iter().zip(&ids) {
@@ -47,7 +51,7 @@ pub fn write_vcd(scope: &str, signals: &[Signal]) -> String {
     let mut last_t = None;
     for (t, k, v) in all {
         if last_t != Some(t) {
-            let _ = writeln!(out, "#{t}");
+            let _ = writeln!(out, "#{}", t * NS_PER_T);
             last_t = Some(t);
         }
         let s = &signals[k];
@@ -87,9 +91,10 @@ mod tests {
         bus.set(10, 0xA5);
         let vcd = write_vcd("robot", &[clk, bus]);
         let body = vcd.split("$enddefinitions $end\n").nth(1).unwrap();
-        assert_eq!(body, "#0\n1!\n#10\n0!\nb10100101 \"\n");
+        // T-state 10 is 1,250 ns.
+        assert_eq!(body, "#0\n1!\n#1250\n0!\nb10100101 \"\n");
         assert!(vcd.contains("$var wire 8 \" data $end"));
-        assert!(vcd.contains("$timescale 125 ns $end"));
+        assert!(vcd.contains("$timescale 1 ns $end"));
     }
 
     #[test]
