@@ -1,5 +1,5 @@
 //! What a run leaves behind: the summary on the terminal and a results folder of files a user
-//! can open (CSV of poses and events, the summary as Markdown).
+//! can open (CSV of poses and events, the summary as Markdown, the paths as SVG).
 
 use robo80_emu::sim::{Sim, Summary};
 use std::fmt::Write as _;
@@ -85,7 +85,7 @@ pub fn results_dir(dir: Option<&Path>, force: bool) -> Result<PathBuf, String> {
     Err(format!("{}: no free run-NNN folder", base.display()))
 }
 
-/// Writes `poses.csv`, `events.csv` and `summary.md` into `dir`.
+/// Writes `poses.csv`, `events.csv`, `summary.md` and `paths.svg` into `dir`.
 pub fn write_results(dir: &Path, sim: &Sim, summary_txt: &str) -> Result<(), String> {
     let mut poses = String::from("t_s,robot,x_mm,y_mm,heading_deg,left_mm_s,right_mm_s\n");
     for p in &sim.poses {
@@ -113,7 +113,10 @@ pub fn write_results(dir: &Path, sim: &Sim, summary_txt: &str) -> Result<(), Str
         );
     }
     let summary = format!("# robo80 run\n\nseed {}\n\n```text\n{summary_txt}```\n", sim.seed);
-    for (name, body) in [("poses.csv", poses), ("events.csv", events), ("summary.md", summary)] {
+    let svg = super::plot::paths_svg(sim);
+    for (name, body) in
+        [("poses.csv", poses), ("events.csv", events), ("summary.md", summary), ("paths.svg", svg)]
+    {
         let path = dir.join(name);
         std::fs::write(&path, body).map_err(|e| format!("{}: {e}", path.display()))?;
     }

@@ -1,0 +1,80 @@
+//! `robo80 run` and `robo80 dwarfs` end to end: summary, results folder, no overwriting,
+//! located scenario errors.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn robo80(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_robo80")).args(args).output().unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("robo80-run-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn a_run_prints_its_summary_and_writes_a_results_folder_it_will_not_overwrite() {
+    let out_dir = temp("paper");
+    let out = robo80(&["run", "--seconds", "2", "--quiet", "--out", out_dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("robot time 2.0 s"), "{text}");
+    assert!(text.contains("robot0") && text.contains("robot1"), "{text}");
+    let poses = std::fs::read_to_string(out_dir.join("poses.csv")).unwrap();
+    // A pose per robot every 100 ms from t = 0: 20 each in 2 s (the 2.0 s one is the end).
+    assert_eq!(poses.lines().count(), 1 + 2 * 20, "{poses:.300}");
+    let svg = std::fs::read_to_string(out_dir.join("paths.svg")).unwrap();
+    assert_eq!(svg.matches("<ellipse").count(), 2);
+    assert_eq!(svg.matches("<polyline").count(), 2);
+    assert!(out_dir.join("events.csv").exists() && out_dir.join("summary.md").exists());
+    // Again into the same folder: refused, nothing touched.
+    let before = std::fs::read(out_dir.join("poses.csv")).unwrap();
+    let again = robo80(&["run", "--seconds", "1", "--quiet", "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert_eq!(std::fs::read(out_dir.join("poses.csv")).unwrap(), before);
+    std::fs::remove_dir_all(&out_dir).unwrap();
+}
+
+#[test]
+fn a_bad_scenario_file_gets_a_located_error() {
+    let dir = temp("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, "seed = 1\nduration_s = 10.0\n[[arena]]\nshape = \"triangle\"\n")
+        .unwrap();
+    let out = robo80(&[
+        "run",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:4:"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_dwarf_runs_from_the_command_line() {
+    let out_dir = temp("dwarf");
+    let out = robo80(&[
+        "dwarfs",
+        "--mode",
+        "2",
+        "--seconds",
+        "5",
+        "--quiet",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("dwarf0"));
+    let bad = robo80(&["dwarfs", "--mode", "16"]);
+    assert_eq!(bad.status.code(), Some(2), "clap rejects a mode out of range");
+    std::fs::remove_dir_all(&out_dir).unwrap();
+}
