@@ -78,3 +78,28 @@ fn a_dwarf_runs_from_the_command_line() {
     assert_eq!(bad.status.code(), Some(2), "clap rejects a mode out of range");
     std::fs::remove_dir_all(&out_dir).unwrap();
 }
+
+#[test]
+fn robo80_with_no_arguments_runs_the_papers_setup_for_300_s() {
+    // `cargo run --release`, the README's main command, in a fresh folder.
+    let dir = temp("main-job");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_robo80")).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("CPU self-check: pass"), "{text}");
+    assert!(text.contains("robot time 300.0 s"), "{text}");
+    assert!(text.contains("packets lost:"), "{text}");
+    assert!(dir.join("robo80-results/run-001/poses.csv").exists());
+    // A second run takes the next folder and leaves the first alone.
+    let first = std::fs::read(dir.join("robo80-results/run-001/poses.csv")).unwrap();
+    let out = robo80_in(&dir, &["run", "--seconds", "1", "--quiet"]);
+    assert!(out.status.success());
+    assert!(dir.join("robo80-results/run-002/poses.csv").exists());
+    assert_eq!(std::fs::read(dir.join("robo80-results/run-001/poses.csv")).unwrap(), first);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn robo80_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_robo80")).current_dir(dir).args(args).output().unwrap()
+}

@@ -1,5 +1,5 @@
-//! `robo80 run`: the main job. Runs a scenario (the paper's set-up when none is given) with a
-//! progress bar, prints the summary, and writes a results folder.
+//! `robo80 run`: the main job. Checks the CPU core, runs a scenario (the paper's set-up when
+//! none is given) with a progress bar, prints the summary, and writes a results folder.
 
 use super::report;
 use robo80_emu::scenario::Scenario;
@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-#[derive(Debug, Default, clap::Args)]
+#[derive(Debug, clap::Args)]
 pub struct RunArgs {
     /// Scenario file (TOML); the paper's set-up when omitted.
     #[arg(long)]
@@ -38,6 +38,23 @@ pub struct RunArgs {
     /// Continue a saved simulation for --seconds more (the scenario comes from the snapshot).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "seed"])]
     pub resume: Option<PathBuf>,
+}
+
+impl Default for RunArgs {
+    /// What `robo80` with no subcommand does: the paper's set-up for its 300 s.
+    fn default() -> Self {
+        RunArgs {
+            scenario: None,
+            seconds: None,
+            seed: None,
+            out: None,
+            force: false,
+            threads: 1,
+            quiet: false,
+            save_snapshot: None,
+            resume: None,
+        }
+    }
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
@@ -98,6 +115,13 @@ pub fn run_scenario(mut scenario: Scenario, args: &RunArgs, title: &str) -> Resu
 /// Runs `sim` for `seconds` more of robot time, with progress, summary, results folder and
 /// the snapshot if asked.
 fn run_sim(mut sim: Sim, seconds: f64, args: &RunArgs, title: &str) -> Result<(), String> {
+    // The core proves itself first: a short program whose end state and T-state total were
+    // worked out by hand (emu::selfcheck).
+    match robo80_emu::selfcheck::run() {
+        Ok(report) if report.passed() => report::say_line(&report.to_string()),
+        Ok(report) => return Err(report.to_string()),
+        Err(e) => return Err(e.to_string()),
+    }
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e6) {
         return Err(format!(
             "--seconds must be a positive number of seconds up to 1e6, not {seconds}"
