@@ -1,0 +1,100 @@
+//! The core runs any byte sequence, in any interrupt mode, with interrupts and NMIs arriving
+//! at any time, without panicking (CI also runs this in a debug build, where arithmetic
+//! overflow would panic), and its clock always moves forward.
+
+use proptest::prelude::*;
+use robo80_emu::{Bus, Tstates, Z80};
+
+/// Random memory; /INT asserted on a seeded pattern; NMI edges now and then; any byte on the
+/// data bus at acknowledge; every port reads a random byte.
+struct ChaosBus {
+    mem: Vec<u8>,
+    x: u64,
+    int_density: u8,
+    nmi_density: u8,
+}
+
+impl ChaosBus {
+    fn next(&mut self) -> u8 {
+        self.x ^= self.x << 13;
+        self.x ^= self.x >> 7;
+        self.x ^= self.x << 17;
+        self.x as u8
+    }
+}
+
+impl Bus for ChaosBus {
+    const HAS_WAIT_STATES: bool = true;
+    fn read(&mut self, addr: u16, _t: Tstates) -> u8 {
+        self.mem[addr as usize]
+    }
+    fn write(&mut self, addr: u16, value: u8, _t: Tstates) {
+        self.mem[addr as usize] = value;
+    }
+    fn input(&mut self, _port: u16, _t: Tstates) -> u8 {
+        self.next()
+    }
+    fn int_ack(&mut self, _t: Tstates) -> u8 {
+        self.next()
+    }
+    fn wait_states(&mut self, _c: robo80_emu::Cycle, _a: u16, _t: Tstates) -> u32 {
+        (self.next() % 3) as u32
+    }
+    fn int_line(&mut self, _t: Tstates) -> bool {
+        self.next() < self.int_density
+    }
+    fn nmi_edge(&mut self, _t: Tstates) -> bool {
+        self.next() < self.nmi_density
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(80), ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_program_any_mode_any_interrupts(
+        seed in 1u64..u64::MAX,
+        im in 0u8..3,
+        int_density in 0u8..64,
+        nmi_density in 0u8..4,
+        i in any::<u8>(),
+        sp in any::<u16>(),
+        iff in any::<bool>(),
+    ) {
+        let mut bus = ChaosBus { mem: vec![0; 0x10000], x: seed, int_density, nmi_density };
+        for k in 0..0x10000 {
+            bus.mem[k] = bus.next();
+        }
+        let mut cpu = Z80::new();
+        cpu.regs.im = im;
+        cpu.regs.i = i;
+        cpu.regs.sp = sp;
+        cpu.regs.iff1 = iff;
+        cpu.regs.iff2 = iff;
+        for _ in 0..20_000 {
+            let before = cpu.t;
+            let took = cpu.step(&mut bus);
+            prop_assert!(took >= 4, "every step takes at least one M1 cycle");
+            prop_assert_eq!(cpu.t, before + took as u64);
+        }
+    }
+}
+
+#[test]
+fn a_rom_of_nothing_but_prefixes_returns_from_every_step() {
+    // 64 KiB of DD: each step takes one prefix (4 T) and returns; the host never hangs.
+    struct Prefixes;
+    impl Bus for Prefixes {
+        fn read(&mut self, _a: u16, _t: Tstates) -> u8 {
+            0xDD
+        }
+        fn write(&mut self, _a: u16, _v: u8, _t: Tstates) {}
+    }
+    let mut cpu = Z80::new();
+    let took: Vec<u32> = (0..100).map(|_| cpu.step(&mut Prefixes)).collect();
+    // The first step fetches DD and the next DD (8 T); every later one a single prefix.
+    assert_eq!(took[0], 8);
+    assert!(took[1..].iter().all(|&t| t == 4));
+    assert_eq!(cpu.regs.pc, 101);
+    assert_eq!(cpu.regs.r, 101);
+}
