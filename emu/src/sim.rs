@@ -271,7 +271,8 @@ impl Sim {
                 if tx != rx {
                     let stream = LINK_STREAM + (tx as u64) * 256 + rx as u64;
                     let mut rng = Pcg32::new(derive_seed(scenario.seed, stream), stream);
-                    let mut loss = GilbertElliott::default();
+                    // The scenario's loss process ([infrared], default: 10% of packets).
+                    let mut loss = scenario.ir_loss;
                     loss.randomise(&mut rng);
                     links.push(Link {
                         tx,

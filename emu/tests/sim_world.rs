@@ -90,8 +90,8 @@ fn the_forward_sonar_reads_walls_within_5_mm_through_the_cpu() {
 #[test]
 fn the_paper_setup_loses_about_ten_percent_of_packets_through_the_cpus() {
     // Two learning robots, 60 s: each sends about 5 packets a second; the firmware counts the
-    // gaps in the IDs. The link's loss process is calibrated so that a 230-bit packet is lost
-    // with probability 0.100 (GilbertElliott::packet_loss_probability); geometry adds little.
+    // gaps in the IDs. The paper's scenario sets the links' loss process to lose 9% of 230-bit
+    // packets (GilbertElliott::packet_loss_probability); receiver resyncs add about one point.
     let sim = run(&Scenario::paper(), 60.0, 1);
     let s = sim.summary();
     for r in &s.robots {
@@ -99,7 +99,7 @@ fn the_paper_setup_loses_about_ten_percent_of_packets_through_the_cpus() {
         assert!(r.packets_received.unwrap() > 200, "{r:?}");
     }
     let loss = s.packet_loss().unwrap();
-    assert!((0.05..0.16).contains(&loss), "packet loss {loss}");
+    assert!((0.05..0.15).contains(&loss), "packet loss {loss}");
 }
 
 #[test]
@@ -154,4 +154,23 @@ fn a_foreign_or_future_snapshot_is_refused_with_a_reason() {
     assert!(e.to_string().contains("version 99"), "{e}");
     let e = robo80_emu::snapshot::from_bytes(b"\x00\x01garbage").unwrap_err();
     assert!(e.to_string().contains("not a robo80 snapshot"), "{e}");
+}
+
+#[test]
+fn the_scenarios_infrared_loss_setting_reaches_the_links() {
+    // No bursts at all: the geometry alone (Pe below 1e-14 at these distances) loses nothing.
+    let with_loss = |loss: f64| {
+        let text = format!(
+            "{}\n[infrared]\npacket_loss = {loss:?}\n",
+            include_str!("../scenarios/paper.toml").split("[infrared]").next().unwrap()
+        );
+        let sc = Scenario::parse(&text, "loss.toml").unwrap();
+        run(&sc, 20.0, 1).summary()
+    };
+    let clean = with_loss(0.0);
+    assert_eq!(clean.packet_loss(), Some(0.0), "{clean:?}");
+    assert!(clean.robots.iter().all(|r| r.packets_bad == Some(0)));
+    // A third of the packets lost to bursts: the firmware sees it.
+    let lossy = with_loss(0.33).packet_loss().unwrap();
+    assert!(lossy > 0.2, "{lossy}");
 }
