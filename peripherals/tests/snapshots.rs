@@ -111,6 +111,7 @@ fn pwm_period_level_5_forward() {
     for dt in [0u64, 64, 128, 192, 256, 319, 320, 384, 512, 640, 768, 896, 959, 960] {
         let t = settle + dt;
         ch.advance_to(t);
+        let at = ch.probe_at(t); // the exact state inside the phase
         let g = MotorChannel::gates(ch.mode().0, ch.pwm().phase_at(t, 5).0);
         let gates = format!(
             "{}{}{}{}",
@@ -124,9 +125,9 @@ fn pwm_period_level_5_forward() {
             "{dt:>4} {:>7.1} {gates:>8} {:>9} {:>10.4}",
             t_to_us(dt),
             format!("{:?}", ch.bridge_state_at(t)),
-            ch.current_a()
+            at.current_a()
         );
     }
-    let _ = writeln!(out, "wheel speed {:.1} mm/s", ch.wheel_speed_mm_s());
+    let _ = writeln!(out, "wheel speed {:.1} mm/s", ch.probe_at(settle + 960).wheel_speed_mm_s());
     insta::assert_snapshot!(out);
 }

@@ -63,7 +63,7 @@ impl MotorChannel {
 
     /// Set mode and speed level at `now_t` (level clamped to the PWM's steps).
     pub fn set(&mut self, mode: DriveMode, level: u8, now_t: u64) {
-        self.advance_to(now_t);
+        self.advance_exactly_to(now_t);
         self.mode = mode;
         self.level = level.min(self.pwm.steps);
     }
@@ -77,7 +77,7 @@ impl MotorChannel {
                 value: supply_mv,
             });
         }
-        self.advance_to(now_t);
+        self.advance_exactly_to(now_t);
         self.supply_v = supply_mv / 1000.0;
         Ok(())
     }
@@ -93,33 +93,57 @@ impl MotorChannel {
         }
     }
 
-    /// Catch up to `now_t`, one PWM phase at a time. A jump longer than [`LONG_JUMP_T`]
-    /// (2 s = 49 tau_m, long after the motor settled into its periodic steady state) runs 1 s,
-    /// measures one PWM period's travel, skips whole periods adding that travel, and runs the
-    /// last second: the cost stays bounded however far the board jumps.
+    /// Catch up to `now_t` for an observer (a register read, the world asking for wheel
+    /// speeds): whole PWM phases only, so the channel stops at the last phase boundary at or
+    /// before `now_t` and what it computes does not depend on how often it is looked at. A
+    /// jump longer than [`LONG_JUMP_T`] (2 s = 49 tau_m, long after the motor settled into its
+    /// periodic steady state) runs 1 s, measures one PWM period's travel, skips whole periods
+    /// adding that travel, and runs the last second: the cost stays bounded however far the
+    /// board jumps.
     pub fn advance_to(&mut self, now_t: u64) {
         let now_t = now_t.min(crate::time::MAX_T);
         if now_t.saturating_sub(self.now_t) > LONG_JUMP_T {
             let half = LONG_JUMP_T / 2;
-            self.run_to(self.now_t + half);
+            self.run_to(self.now_t + half, true);
             let p = self.pwm.period_t();
             let before = self.motor.wheel_travel_mm();
-            self.run_to(self.now_t + p);
+            self.run_to(self.now_t + p, true);
             let per_period = self.motor.wheel_travel_mm() - before;
             let periods = now_t.saturating_sub(self.now_t + half) / p;
             self.now_t += periods * p;
             self.motor.add_travel_mm(per_period * periods as f64);
         }
-        self.run_to(now_t);
+        self.run_to(now_t, true);
     }
 
-    fn run_to(&mut self, now_t: u64) {
+    /// The channel as it is at exactly `t`, inside a PWM phase too, without touching this one:
+    /// for waveforms and timelines (`advance_to` stops at phase boundaries).
+    pub fn probe_at(&self, t: u64) -> MotorChannel {
+        let mut c = self.clone();
+        c.advance_exactly_to(t);
+        c
+    }
+
+    /// Catch up to exactly `now_t`, splitting the PWM phase there: for inputs (a new mode,
+    /// level or supply) that take effect at that T-state.
+    fn advance_exactly_to(&mut self, now_t: u64) {
+        let now_t = now_t.min(crate::time::MAX_T);
+        self.advance_to(now_t);
+        self.run_to(now_t, false);
+    }
+
+    /// Integrates phase by phase towards `now_t`; with `whole_phases`, stops at the last
+    /// phase boundary not after it.
+    fn run_to(&mut self, now_t: u64, whole_phases: bool) {
         while self.now_t < now_t {
             if self.motor.at_rest() && matches!(self.mode, DriveMode::Coast | DriveMode::Brake) {
                 self.now_t = now_t; // nothing moves
                 break;
             }
             let (on_phase, phase_end_t) = self.pwm.phase_at(self.now_t, self.level);
+            if whole_phases && phase_end_t > now_t {
+                break;
+            }
             let end_t = phase_end_t.min(now_t);
             let state = self.bridge.apply(Self::gates(self.mode, on_phase));
             let dt_s = (end_t - self.now_t) as f64 / crate::time::CLOCK_HZ as f64;
