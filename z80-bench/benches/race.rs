@@ -69,10 +69,37 @@ fn run_z80emu(p: &Loaded) -> (Run, Box<[u8; 0x10000]>) {
     (Run { instructions: 0, tstates: tsc.0 .0 as u64 }, ram.0)
 }
 
-fn best(p: &Loaded, run: impl Fn(&Loaded) -> (Run, Box<[u8; 0x10000]>), best: &mut Duration) {
-    let start = Instant::now();
-    black_box(run(black_box(p)));
-    *best = (*best).min(start.elapsed());
+/// Times one run of `p` on `run`, `depth` stack frames down (see [`at_depth`]).
+fn best(
+    p: &Loaded,
+    run: impl Fn(&Loaded) -> (Run, Box<[u8; 0x10000]>),
+    depth: u32,
+    best: &mut Duration,
+) {
+    let elapsed = at_depth(depth, &mut || {
+        let start = Instant::now();
+        black_box(run(black_box(p)));
+        start.elapsed()
+    });
+    *best = (*best).min(elapsed);
+}
+
+/// Calls `f` `depth` frames of 64 bytes or more deeper into the stack. Each round runs the
+/// cores at another stack depth, so the host addresses of a core's state (on the stack) and
+/// of the emulated memory (on the heap) meet at other offsets modulo 4 KiB: where a store to
+/// emulated memory and a later load of core state share their low 12 address bits, the host
+/// CPU stalls the load (4K aliasing). On this machine's Zen CPU that halved the sieve's speed
+/// on some layouts (bimodal from one process to the next); best of several depths takes every
+/// core at a layout that does not alias, the same way for all three.
+#[inline(never)]
+fn at_depth(depth: u32, f: &mut dyn FnMut() -> Duration) -> Duration {
+    if depth == 0 {
+        return f();
+    }
+    let pad = black_box([depth as u8; 64]);
+    let d = at_depth(depth - 1, f);
+    black_box(&pad);
+    d
 }
 
 fn main() {
@@ -106,10 +133,11 @@ fn main() {
         let (fast, fast_mem) = run_robo80_until(&p, until);
         assert!(fast_mem == our_mem && fast.tstates == until, "{}: run_until", prog.name);
         let mut t = [Duration::MAX; 3];
-        for _ in 0..reps.max(1) {
-            best(&p, |p| run_robo80_until(p, until), &mut t[0]);
-            best(&p, run_iz80, &mut t[1]);
-            best(&p, run_z80emu, &mut t[2]);
+        for rep in 0..reps.max(1) {
+            let depth = rep % 64;
+            best(&p, |p| run_robo80_until(p, until), depth, &mut t[0]);
+            best(&p, run_iz80, depth, &mut t[1]);
+            best(&p, run_z80emu, depth, &mut t[2]);
         }
         let mips = t.map(|d| n as f64 / d.as_secs_f64() / 1e6);
         println!(

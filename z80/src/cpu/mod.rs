@@ -3,6 +3,16 @@
 /// `per_opcode!(op, |n| body)`: a `match` with one arm per opcode value, `body` run with `n`
 /// bound to that arm's constant. The decoders are `#[inline(always)]`, so each arm is the
 /// decoder specialised to one opcode and dispatch is a single jump table.
+///
+/// It earns its place (issue 12 item 6): with the decoders called directly on the runtime
+/// opcode instead (`self.exec_decoded(bus, op)` in `exec`, `exec_cb`, `exec_ed`), the core race
+/// (`cargo bench -p z80-bench --bench race -- --reps 64`, two interleaved pairs of runs, one
+/// binary each, 2026-12-16) fell from 122.8 to 107.6 million instructions/s over the five
+/// programs (0.91x to 0.81x z80emu): sieve 138 to 119, crc16 105.5 to 85, fib 113.5 to 101,
+/// arith 171 to 144; block (LDIR/LDDR) unchanged at 87. The earlier measurement that found no
+/// gain (215-223 vs 224-227 on ZEXDOC) was one run per variant; single runs on this machine
+/// swing by up to 2x with the host memory layout (see `at_depth` in the race), which the race
+/// now averages out by taking the best over many stack depths.
 macro_rules! per_opcode {
     ($op:expr, |$n:ident| $body:expr) => {
         per_opcode!(@arms $op, $n, $body, [0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135 136 137 138 139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180 181 182 183 184 185 186 187 188 189 190 191 192 193 194 195 196 197 198 199 200 201 202 203 204 205 206 207 208 209 210 211 212 213 214 215 216 217 218 219 220 221 222 223 224 225 226 227 228 229 230 231 232 233 234 235 236 237 238 239 240 241 242 243 244 245 246 247 248 249 250 251 252 253 254 255])
