@@ -31,3 +31,166 @@ fn the_blink_lab_writes_the_leds_every_1984000_tstates() {
         assert!(gap.abs_diff(1_984_000) < 4, "gap {gap}");
     }
 }
+
+// ---- labs 2-5: each solution does its lab's task, each starter assembles and does not ----
+
+use robo80_emu::scenario::{RomSource, Scenario};
+use robo80_emu::sim::{Machine, Sim, SimOptions};
+use robo80_emu::Tstates;
+use std::path::{Path, PathBuf};
+
+fn labs_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/labs")
+}
+
+/// The starter (`docs/labs/NAME`) or the solution (`docs/labs/solutions/NAME`).
+fn lab_source(name: &str, solution: bool) -> PathBuf {
+    if solution {
+        labs_dir().join("solutions").join(name)
+    } else {
+        labs_dir().join(name)
+    }
+}
+
+/// The lab's scenario with every robot's ROM replaced by `rom`.
+fn lab_scenario(toml: &str, rom: &Path) -> Scenario {
+    let mut s = Scenario::from_file(&labs_dir().join(toml)).unwrap();
+    for r in &mut s.robots {
+        r.rom = RomSource::File(rom.to_path_buf());
+    }
+    s
+}
+
+/// The word at symbol `name` of robot `i`.
+fn word(sim: &Sim, i: usize, name: &str) -> u16 {
+    sim.robots[i].read_u16(name).unwrap_or_else(|| panic!("no symbol {name}"))
+}
+
+fn leds(sim: &Sim, i: usize) -> u8 {
+    match &sim.robots[i].machine {
+        Machine::Learning(m) => m.hw.panel.leds(),
+        Machine::Dwarf(_) => unreachable!("labs run learning robots"),
+    }
+}
+
+#[test]
+fn every_lab_source_assembles_with_our_assembler() {
+    for name in ["lab2-sonar.asm", "lab3-avoider.asm", "lab4-infrared.asm", "lab5-learner.asm"] {
+        for solution in [false, true] {
+            let path = lab_source(name, solution);
+            if !path.exists() {
+                continue;
+            }
+            let asm = robo80_rom::assemble_file(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(asm.warnings.items.is_empty(), "{}: {}", path.display(), asm.warnings.render());
+            assert!(!asm.rom.image.is_empty());
+        }
+    }
+}
+
+// ---- lab 2: the range on the LEDs and in range_mm ----
+
+/// The forward set sits 100 mm ahead of the rear axle (`Transducer::learning_robot`); the
+/// lab's wall is at x = 1500 mm.
+const LAB2_WALL_X_MM: f64 = 1500.0;
+const FORWARD_SET_X_MM: f64 = 100.0;
+/// The paper: "a resolution of better than 5mm".
+const SONAR_RESOLUTION_MM: f64 = 5.0;
+
+/// What the lab 2 ROM shows with its forward set `distance_mm` from the wall, after 1 s:
+/// (range_mm, LEDs).
+fn lab2_reading(rom: &Path, distance_mm: f64) -> (u16, u8) {
+    let mut s = lab_scenario("lab2.toml", rom);
+    s.robots[0].pose.x_mm = LAB2_WALL_X_MM - FORWARD_SET_X_MM - distance_mm;
+    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
+    sim.run_until(Tstates::from_ms(1_000), |_| {});
+    (word(&sim, 0, "range_mm"), leds(&sim, 0))
+}
+
+/// The check a lab 2 ROM must pass: at each distance the shown range is the geometric
+/// distance within the sonar's resolution, and the LEDs show it in 64 mm steps; beyond the
+/// sonar's reach (1.08 m) range_mm = FFFFh and all LEDs are lit. The distances keep 5 mm
+/// or more from an LED step's edge, so the expected LEDs follow from the geometry alone.
+fn lab2_failures(rom: &Path) -> Vec<String> {
+    let mut bad = Vec::new();
+    for d in [100.0, 230.0, 500.0, 930.0] {
+        let (mm, led) = lab2_reading(rom, d);
+        let want_leds = ((d / 64.0).floor() as u8).min(15);
+        if (mm as f64 - d).abs() > SONAR_RESOLUTION_MM || led != want_leds {
+            bad.push(format!("{d} mm: range_mm {mm}, LEDs {led} (want {want_leds})"));
+        }
+    }
+    let (mm, led) = lab2_reading(rom, 1_300.0);
+    if mm != 0xFFFF || led != 15 {
+        bad.push(format!("nothing in range: range_mm {mm:04X}h, LEDs {led}"));
+    }
+    bad
+}
+
+#[test]
+fn lab2_solution_shows_the_geometric_range() {
+    let bad = lab2_failures(&lab_source("lab2-sonar.asm", true));
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+#[test]
+fn lab2_starter_does_not_pass_the_check() {
+    assert!(!lab2_failures(&lab_source("lab2-sonar.asm", false)).is_empty());
+}
+
+// ---- lab 3: an avoider among obstacles ----
+
+/// The bar, fixed before the solution was first run: in the lab's ellipse with three
+/// obstacles, for each of seeds 1, 2, 3 and 60 s of robot time, a path of at least 12 m
+/// (0.2 m/s on average, under a third of the 0.66 m/s cruise: a simple avoider spends much of its
+/// time turning in a 1.8 x 1.3 m ellipse), at most 3 contacts begun, and in contact during
+/// at most 3 % of the time.
+const LAB3_SECONDS: u64 = 60;
+const LAB3_MIN_PATH_MM: f64 = 12_000.0;
+const LAB3_MAX_CONTACTS: u64 = 3;
+const LAB3_MAX_CONTACT_SHARE: f64 = 0.03;
+
+/// (path mm, contacts begun, share of quanta ending in contact) for one seed.
+fn lab3_run(rom: &Path, seed: u64) -> (f64, u64, f64) {
+    let mut s = lab_scenario("lab3.toml", rom);
+    s.seed = seed;
+    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
+    let (mut quanta, mut touching) = (0u64, 0u64);
+    while sim.now < Tstates::from_ms(LAB3_SECONDS * 1_000) {
+        sim.step_quantum();
+        quanta += 1;
+        touching += sim.world.robots[0].in_contact as u64;
+    }
+    let body = &sim.world.robots[0];
+    (body.distance_mm, body.collisions, touching as f64 / quanta as f64)
+}
+
+fn lab3_failures(rom: &Path) -> Vec<String> {
+    let mut bad = Vec::new();
+    for seed in 1..=3 {
+        let (path, contacts, share) = lab3_run(rom, seed);
+        eprintln!(
+            "lab 3 {}: seed {seed}: path {:.1} m, {contacts} contacts, in contact {:.1} %",
+            rom.display(),
+            path / 1000.0,
+            100.0 * share
+        );
+        if path < LAB3_MIN_PATH_MM || contacts > LAB3_MAX_CONTACTS || share > LAB3_MAX_CONTACT_SHARE
+        {
+            bad.push(format!("seed {seed}: {path:.0} mm, {contacts} contacts, {share:.3}"));
+        }
+    }
+    bad
+}
+
+#[test]
+fn lab3_solution_drives_among_the_obstacles_with_few_contacts() {
+    let bad = lab3_failures(&lab_source("lab3-avoider.asm", true));
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+#[test]
+fn lab3_starter_does_not_pass_the_check() {
+    assert!(!lab3_failures(&lab_source("lab3-avoider.asm", false)).is_empty());
+}
