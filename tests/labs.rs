@@ -194,3 +194,130 @@ fn lab3_solution_drives_among_the_obstacles_with_few_contacts() {
 fn lab3_starter_does_not_pass_the_check() {
     assert!(!lab3_failures(&lab_source("lab3-avoider.asm", false)).is_empty());
 }
+
+// ---- lab 4: a counter over infrared, received under interrupt ----
+
+/// The bytes robot `i` keyed, decoded from its transmit log (8N1 frames, LSB first): the
+/// independent record of what the sender sent.
+fn keyed_bytes(sim: &Sim, i: usize) -> Vec<u8> {
+    let bits = &sim.robots[i].ir_tx_log;
+    assert!(bits.len() < robo80_emu::sim::IR_LOG_BITS, "the transmit log overflowed");
+    assert_eq!(bits.len() % 10, 0, "whole frames");
+    bits.chunks(10)
+        .map(|f| {
+            assert!(!f[0].bit && f[9].bit, "a start bit 0 and a stop bit 1");
+            f[1..9].iter().enumerate().fold(0u8, |b, (k, bit)| b | (bit.bit as u8) << k)
+        })
+        .collect()
+}
+
+struct Lab4 {
+    /// Values the sender sent, from its keyed pairs (n, n xor FFh).
+    sent: Vec<u8>,
+    rx_count: u16,
+    rx_lost: u16,
+    rx_bad: u16,
+    rx_last: u8,
+    rx_log: Vec<u8>,
+    leds: u8,
+}
+
+fn lab4_run(rom: &Path, seconds: u64, packet_loss: Option<f64>) -> Lab4 {
+    let mut s = lab_scenario("lab4.toml", rom);
+    if let Some(p) = packet_loss {
+        s.ir_loss = robo80_emu::world::GilbertElliott::calibrated(p, 230, 120.0, 0.5).unwrap();
+    }
+    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
+    sim.run_until(Tstates::from_ms(seconds * 1_000), |_| {});
+    let bytes = keyed_bytes(&sim, 0);
+    let sent: Vec<u8> = bytes
+        .chunks(2)
+        .filter(|p| p.len() == 2)
+        .map(|p| {
+            assert_eq!(p[0] ^ p[1], 0xFF, "the sender keys n, n xor FFh");
+            p[0]
+        })
+        .collect();
+    let rx_count = word(&sim, 1, "rx_count");
+    let base = sim.robots[1].symbol("rx_log").unwrap();
+    let Machine::Learning(m) = &sim.robots[1].machine else { unreachable!() };
+    let rx_log = (0..rx_count.min(256)).map(|k| m.hw.peek(base + k)).collect();
+    Lab4 {
+        sent,
+        rx_count,
+        rx_lost: word(&sim, 1, "rx_lost"),
+        rx_bad: word(&sim, 1, "rx_bad"),
+        rx_last: word(&sim, 1, "rx_last") as u8,
+        rx_log,
+        leds: leds(&sim, 1),
+    }
+}
+
+/// The check a lab 4 ROM must pass: the sender sent 0, 1, 2, ...; the receiver's values are
+/// that sequence with some missing (never a value out of order or not sent); its lost count
+/// is exactly the values it missed up to its last; at most the last two sent are not yet
+/// accounted for (one may still be in flight); the LEDs show the last value's low bits.
+fn lab4_failures(r: &Lab4) -> Vec<String> {
+    let mut bad = Vec::new();
+    let expect: Vec<u8> = (0..r.sent.len()).map(|k| k as u8).collect();
+    if r.sent != expect {
+        bad.push(format!("the sender sent {:?}", r.sent));
+    }
+    if r.rx_count == 0 {
+        return vec!["nothing received".into()];
+    }
+    if r.rx_log.windows(2).any(|w| w[1] <= w[0]) || r.rx_log.iter().any(|v| !r.sent.contains(v)) {
+        bad.push(format!("received {:?}", r.rx_log));
+    }
+    let missed = (0..=r.rx_last).filter(|v| !r.rx_log.contains(v)).count();
+    if r.rx_log.last() != Some(&r.rx_last) || missed != r.rx_lost as usize {
+        bad.push(format!("rx_lost {} but {missed} values missed", r.rx_lost));
+    }
+    if r.sent.len() > r.rx_last as usize + 3 {
+        bad.push(format!("{} sent, last received {}", r.sent.len(), r.rx_last));
+    }
+    if r.leds != r.rx_last & 0x0F {
+        bad.push(format!("LEDs {:X}, last value {:02X}h", r.leds, r.rx_last));
+    }
+    bad
+}
+
+#[test]
+fn lab4_solution_receives_the_senders_sequence_on_a_perfect_link() {
+    let r = lab4_run(&lab_source("lab4-infrared.asm", true), 10, Some(0.0));
+    let bad = lab4_failures(&r);
+    assert!(bad.is_empty(), "{bad:?}");
+    // Nothing lost, nothing corrupted: every value but perhaps the one in flight.
+    assert_eq!((r.rx_lost, r.rx_bad), (0, 0));
+    assert!(r.sent.len() >= 99 && r.rx_count as usize + 1 >= r.sent.len(), "{}", r.rx_count);
+}
+
+#[test]
+fn lab4_solution_counts_what_the_lossy_link_loses() {
+    // 20 s: 200 values (the log holds 256). The paper's link: 10 % of 230-bit packets lost
+    // in fades of about 100 ms; a 20-bit pair is lost with the probability below.
+    let r = lab4_run(&lab_source("lab4-infrared.asm", true), 20, None);
+    let bad = lab4_failures(&r);
+    assert!(bad.is_empty(), "{bad:?}");
+    let s = lab_scenario("lab4.toml", &lab_source("lab4-infrared.asm", true));
+    let p_pair = s.ir_loss.packet_loss_probability(20, 0.0);
+    let share = r.rx_lost as f64 / (r.rx_last as f64 + 1.0);
+    eprintln!(
+        "lab 4: {} sent, {} received, {} lost ({:.1} %; a 20-bit pair's loss probability {:.1} %), {} bytes failed the check",
+        r.sent.len(),
+        r.rx_count,
+        r.rx_lost,
+        100.0 * share,
+        100.0 * p_pair,
+        r.rx_bad
+    );
+    // Losses happen (the link is not perfect) and stay within a few times the pair's loss
+    // probability (bursts make the count vary much more than independent losses would).
+    assert!(r.rx_lost > 0 && share <= 3.0 * p_pair + 0.05, "{share}");
+}
+
+#[test]
+fn lab4_starter_does_not_pass_the_check() {
+    let r = lab4_run(&lab_source("lab4-infrared.asm", false), 10, Some(0.0));
+    assert!(!lab4_failures(&r).is_empty());
+}
