@@ -12,6 +12,7 @@ use super::{HL, Z80};
 use crate::bus::Bus;
 
 impl Z80 {
+    #[inline(always)]
     pub(super) fn exec_ed<B: Bus>(&mut self, bus: &mut B) {
         let op = self.m1(bus);
         per_opcode!(op, |n| self.exec_ed_decoded(bus, n))

@@ -121,13 +121,15 @@ impl Z80 {
     ///
     /// One arm per opcode, each the field decoder below specialised to its constant opcode:
     /// the compiler folds the x/y/z/p/q decode away, so dispatch is a single jump table.
+    /// Used after DD/FD; the unprefixed opcodes go through `dispatch`'s own table.
+    #[inline(always)]
     pub(super) fn exec<const IDX: u8, B: Bus>(&mut self, bus: &mut B, op: u8) {
         per_opcode!(op, |n| self.exec_decoded::<IDX, B>(bus, n))
     }
 
     /// The decoder: the opcode's fields pick the instruction group.
     #[inline(always)]
-    fn exec_decoded<const IDX: u8, B: Bus>(&mut self, bus: &mut B, op: u8) {
+    pub(super) fn exec_decoded<const IDX: u8, B: Bus>(&mut self, bus: &mut B, op: u8) {
         let y = (op >> 3) & 7;
         let z = op & 7;
         let p = y >> 1;
