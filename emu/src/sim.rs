@@ -30,7 +30,9 @@ use crate::firmware::{self, BuiltinKind};
 use crate::scenario::{RobotKind, RomSource, Scenario};
 use crate::time::Tstates;
 use crate::world::crosstalk::{self, Ping};
-use crate::world::{self, GilbertElliott, IrParams, SonarParams, Transducer, WheelSpeeds, World};
+use crate::world::{
+    self, GilbertElliott, IrParams, RobotGrid, SonarParams, Transducer, WheelSpeeds, World,
+};
 use rand_pcg::Pcg32;
 use robo80_peripherals::ir::IrBit;
 use robo80_peripherals::sonar::acoustics::{WALL_REF_MM, WALL_REF_MV};
@@ -242,6 +244,17 @@ pub struct Sim {
     /// The end of a quantum a probed run left open (its robots not all run yet).
     #[serde(skip)]
     open_quantum_end: Option<Tstates>,
+    /// The robots in a grid at the quantum's poses, for the sensors (rebuilt at the start of
+    /// every quantum: never saved, never stale).
+    #[serde(skip)]
+    sensor_grid: RobotGrid,
+    /// The grid the world's step keeps up to date as it moves the robots (rebuilt per step).
+    #[serde(skip)]
+    motion_grid: RobotGrid,
+    /// Look other robots up by trying every one (the reference path the grid must match;
+    /// benches and tests only).
+    #[serde(skip)]
+    all_pairs: bool,
 }
 
 /// A seed for stream `stream` of `seed`: splitmix64, so nearby seeds give unrelated streams.
@@ -396,6 +409,9 @@ impl Sim {
             pings: Vec::new(),
             new_pings: Vec::new(),
             open_quantum_end: None,
+            sensor_grid: RobotGrid::default(),
+            motion_grid: RobotGrid::default(),
+            all_pairs: false,
         })
     }
 
@@ -425,7 +441,19 @@ impl Sim {
         }
         let end = self.now + QUANTUM_T;
         self.open_quantum_end = Some(end);
+        // Poses hold still while the electronics run: the sensors' grid is exact for the
+        // whole quantum.
+        if !self.all_pairs {
+            self.sensor_grid.rebuild(&self.world.robots, 0.0);
+        }
         end
+    }
+
+    /// Other robots looked up by trying every one (`true`) or in a grid (`false`, the
+    /// default): the results are identical (tested); the all-pairs path is the reference
+    /// and the baseline of `robo80 bench --world`.
+    pub fn set_all_pairs(&mut self, all_pairs: bool) {
+        self.all_pairs = all_pairs;
     }
 
     /// Runs the simulation to `until` while `probe` watches learning robot `robot` step by
@@ -447,10 +475,12 @@ impl Sim {
             }
             let end = self.begin_quantum();
             let world = &self.world;
+            let grid = (!self.all_pairs).then_some(&self.sensor_grid);
             if let Some(r) = self.robots.get_mut(robot) {
                 let sets = r.machine.sonar_sets();
                 let mut view = WorldView::new(
                     world,
+                    grid,
                     robot,
                     sets,
                     &r.transducers,
@@ -489,7 +519,11 @@ impl Sim {
         let speeds: Vec<WheelSpeeds> =
             self.robots.iter_mut().map(|r| r.machine.wheel_speeds()).collect();
         let dt_s = QUANTUM_T as f64 / crate::time::CPU_CLOCK_HZ as f64;
-        let outcomes = self.world.step(&speeds, dt_s);
+        let outcomes = if self.all_pairs {
+            self.world.step(&speeds, dt_s)
+        } else {
+            self.world.step_grid(&speeds, dt_s, &mut self.motion_grid)
+        };
         for (i, out) in outcomes.iter().enumerate() {
             if out.speeds != speeds[i] {
                 // Held back: the wheels feel it (they stall, or their tyres slip).
@@ -512,13 +546,14 @@ impl Sim {
 
     fn run_machines(&mut self, end: Tstates) {
         let world = &self.world;
+        let grid = (!self.all_pairs).then_some(&self.sensor_grid);
         let params = &self.sonar_params;
         let heard = &self.pings;
         let threads = self.options.threads.clamp(1, self.robots.len().max(1));
         if threads == 1 {
             for (i, r) in self.robots.iter_mut().enumerate() {
                 let sets = r.machine.sonar_sets();
-                let mut view = WorldView::new(world, i, sets, &r.transducers, params, heard);
+                let mut view = WorldView::new(world, grid, i, sets, &r.transducers, params, heard);
                 r.machine.run_until(end, &mut view);
                 self.new_pings.append(&mut view.sent);
             }
@@ -537,6 +572,7 @@ impl Sim {
                             let sets = r.machine.sonar_sets();
                             let mut view = WorldView::new(
                                 world,
+                                grid,
                                 c * chunk + k,
                                 sets,
                                 &r.transducers,
@@ -580,7 +616,9 @@ impl Sim {
                     continue;
                 }
                 let rx = self.links[li].rx;
-                let p_channel = self.world.ir_link(tx, rx, &self.ir_params).bit_error_probability;
+                let grid = (!self.all_pairs).then_some(&self.sensor_grid);
+                let p_channel =
+                    self.world.ir_link_in(tx, rx, &self.ir_params, grid).bit_error_probability;
                 let link = &mut self.links[li];
                 let mut delivered = bits.clone();
                 for b in &mut delivered {
@@ -685,6 +723,8 @@ impl Summary {
 /// What one robot's sensors see of the world during a quantum.
 struct WorldView<'a> {
     world: &'a World,
+    /// The robots in a grid at the quantum's poses (none: try every robot).
+    grid: Option<&'a RobotGrid>,
     body: usize,
     /// The board's sonar sets, in the order of `transducers` ([`Board::sonar_sets`]).
     sets: &'static [SonarSet],
@@ -700,6 +740,7 @@ struct WorldView<'a> {
 impl<'a> WorldView<'a> {
     fn new(
         world: &'a World,
+        grid: Option<&'a RobotGrid>,
         body: usize,
         sets: &'static [SonarSet],
         transducers: &'a [Transducer],
@@ -708,6 +749,7 @@ impl<'a> WorldView<'a> {
     ) -> Self {
         WorldView {
             world,
+            grid,
             body,
             sets,
             transducers,
@@ -725,7 +767,7 @@ impl Surroundings for WorldView<'_> {
             return EchoProfile::none(); // a set the board does not have
         };
         let Some(tr) = self.transducers.get(k) else { return EchoProfile::none() };
-        self.world.echo_profile(self.body, tr, self.params, &mut self.scratch);
+        self.world.echo_profile_in(self.body, tr, self.params, self.grid, &mut self.scratch);
         let pose = self.world.robots[self.body].pose;
         let origin = pose.to_world(tr.position_mm);
         let axis_rad = pose.heading_rad + tr.angle_rad;

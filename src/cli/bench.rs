@@ -36,6 +36,10 @@ pub struct BenchArgs {
     /// ratio is what `robo80 run --threads 2` gains or loses on this machine).
     #[arg(long)]
     pub threads: bool,
+    /// Instead: 10, 100 and 1,000 Seven Dwarfs in one 20 m arena, through the robot grid and
+    /// the all-pairs reference, SECONDS of robot time each (default 1): the world's scaling.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "1", value_parser = super::args::bench_seconds)]
+    pub world: Option<f64>,
 }
 
 fn one_robot(rom: &str) -> Result<Scenario, String> {
@@ -81,6 +85,9 @@ pub fn run(args: BenchArgs) -> ExitCode {
     }
     if args.threads {
         return bench_threads(args.seconds);
+    }
+    if let Some(seconds) = args.world {
+        return super::bench_world::run(seconds);
     }
     let setups: Vec<(&str, Result<Scenario, String>)> = vec![
         ("one robot idle in HALT (builtin:boot)", one_robot("boot")),

@@ -2,6 +2,7 @@
 pub mod args;
 pub mod asm;
 pub mod bench;
+pub mod bench_world;
 pub mod cpm;
 pub mod debug;
 pub mod disasm;

@@ -38,6 +38,7 @@ use glam::DVec2;
 
 use super::arena::ArenaShape;
 use super::geometry::Obb;
+use super::grid::RobotGrid;
 use super::kinematics::{Chassis, Pose, WheelSpeeds};
 use super::obstacle::Obstacle;
 use super::{Target, World};
@@ -220,6 +221,18 @@ pub fn solve(
 /// The contacts of robot `index` at `pose` with gaps below `margin_mm`, in a fixed order
 /// (walls, obstacles, robots; feature by feature).
 pub fn find(world: &World, index: usize, pose: Pose, margin_mm: f64, out: &mut Vec<Contact>) {
+    find_in(world, index, pose, margin_mm, None, out);
+}
+
+/// [`find`], other robots looked up in `grid` (the same contacts in the same order).
+pub fn find_in(
+    world: &World,
+    index: usize,
+    pose: Pose,
+    margin_mm: f64,
+    grid: Option<&RobotGrid>,
+    out: &mut Vec<Contact>,
+) {
     out.clear();
     let body = &world.robots[index];
     let fp = body.chassis.footprint(pose);
@@ -254,15 +267,30 @@ pub fn find(world: &World, index: usize, pose: Pose, margin_mm: f64, out: &mut V
             }
         }
     }
-    for (j, other) in world.robots.iter().enumerate() {
-        if j == index {
-            continue;
+    let pair = |j: usize, ofp: &Obb, out: &mut Vec<Contact>| {
+        if j == index
+            || fp.centre.distance(ofp.centre)
+                > fp.half_mm.length() + ofp.half_mm.length() + margin_mm
+        {
+            return;
         }
-        let ofp = other.footprint();
-        if fp.centre.distance(ofp.centre) > fp.half_mm.length() + ofp.half_mm.length() + margin_mm {
-            continue;
+        obb_pair(&fp, &corners, ofp, Target::Robot(j), margin_mm, out);
+    };
+    match grid {
+        Some(g) => {
+            let mut near = Vec::new();
+            g.near(fp.centre, fp.half_mm.length() + g.max_radius_mm() + margin_mm, &mut near);
+            for j in near {
+                if let Some(ofp) = g.footprint(j) {
+                    pair(j, ofp, out);
+                }
+            }
         }
-        obb_pair(&fp, &corners, &ofp, Target::Robot(j), margin_mm, out);
+        None => {
+            for (j, other) in world.robots.iter().enumerate() {
+                pair(j, &other.footprint(), out);
+            }
+        }
     }
 }
 

@@ -68,6 +68,7 @@ pub mod arena;
 pub mod contact;
 pub mod crosstalk;
 pub mod geometry;
+pub mod grid;
 pub mod infrared;
 pub mod kinematics;
 pub mod loss;
@@ -79,6 +80,7 @@ pub use glam::DVec2;
 pub use arena::{Arena, ArenaShape};
 pub use contact::{Contact, TRACTION_LIMIT_N, WALL_FRICTION};
 pub use geometry::{Hit, Obb};
+pub use grid::RobotGrid;
 pub use infrared::{IrLink, IrParams};
 pub use kinematics::{Chassis, Pose, WheelSpeeds};
 pub use loss::GilbertElliott;
@@ -95,6 +97,10 @@ pub const MAX_SUBSTEPS: u32 = 100_000;
 
 /// Bisection rounds that locate the contact inside a blocked sub-step (2 mm / 2^12 < 1 um).
 const CONTACT_BISECTIONS: u32 = 12;
+
+/// How far (mm) a robot may move in one world step before the grid offers it to every
+/// query instead of by its cells: a 0.4 ms quantum at 1 m/s is 0.4 mm.
+const GRID_SLACK_MM: f64 = 4.0;
 
 /// A step is solved again from a contact it met at most this many times.
 pub const CONTACT_ROUNDS: u32 = 4;
@@ -213,6 +219,16 @@ impl World {
     /// What robot `index` would touch at `pose`: leaving its arena, an obstacle, another
     /// robot (in that order of precedence).
     pub fn obstruction(&self, index: usize, pose: Pose) -> Option<Target> {
+        self.obstruction_in(index, pose, None)
+    }
+
+    /// [`World::obstruction`], other robots looked up in `grid` (the same answer).
+    pub fn obstruction_in(
+        &self,
+        index: usize,
+        pose: Pose,
+        grid: Option<&RobotGrid>,
+    ) -> Option<Target> {
         let body = &self.robots[index];
         let fp = body.chassis.footprint(pose);
         if let Some(arena) = self.arenas.get(body.arena) {
@@ -225,6 +241,21 @@ impl World {
         }
         // Bounding circles about the footprint centres first: most pairs are far apart.
         let reach = fp.half_mm.length();
+        if let Some(g) = grid {
+            // The first in index order: the lowest index among the near robots that overlap.
+            let mut near = Vec::new();
+            g.near(fp.centre, reach + g.max_radius_mm(), &mut near);
+            return near
+                .into_iter()
+                .find(|&j| {
+                    j != index
+                        && g.footprint(j).is_some_and(|ofp| {
+                            let r = reach + ofp.half_mm.length();
+                            fp.centre.distance_squared(ofp.centre) <= r * r && ofp.overlaps(&fp)
+                        })
+                })
+                .map(Target::Robot);
+        }
         self.robots
             .iter()
             .enumerate()
@@ -250,6 +281,28 @@ impl World {
             .collect()
     }
 
+    /// [`World::step`] with the other robots looked up in a grid (rebuilt into `grid` from
+    /// the poses, kept up to date as each robot moves): the same result, at a cost that grows
+    /// with the robots near each one instead of all of them.
+    pub fn step_grid(
+        &mut self,
+        speeds: &[WheelSpeeds],
+        dt_s: f64,
+        grid: &mut RobotGrid,
+    ) -> Vec<StepOutcome> {
+        grid.rebuild(&self.robots, GRID_SLACK_MM);
+        speeds
+            .iter()
+            .enumerate()
+            .take(self.robots.len())
+            .map(|(i, w)| {
+                let out = self.step_robot_in(i, *w, dt_s, Some(grid));
+                grid.update(i, &self.robots[i]);
+                out
+            })
+            .collect()
+    }
+
     /// Advances one robot by `dt_s` with its wheels wanting speeds `w`. The contacts near the
     /// robot limit the speeds ([`contact::solve`]: inelastic, Coulomb friction); the robot
     /// then drives the resulting arc in sub-steps of at most [`MAX_SUBSTEP_TRAVEL_MM`], and a
@@ -258,6 +311,18 @@ impl World {
     /// again from there (up to [`CONTACT_ROUNDS`] times).
     /// A robot that starts overlapping something moves freely until it is clear.
     pub fn step_robot(&mut self, index: usize, w: WheelSpeeds, dt_s: f64) -> StepOutcome {
+        self.step_robot_in(index, w, dt_s, None)
+    }
+
+    /// [`World::step_robot`] with the other robots looked up in `grid` (its footprints must
+    /// be those of the robots' current poses, see [`RobotGrid::update`]).
+    pub fn step_robot_in(
+        &mut self,
+        index: usize,
+        w: WheelSpeeds,
+        dt_s: f64,
+        grid: Option<&RobotGrid>,
+    ) -> StepOutcome {
         let chassis = self.robots[index].chassis;
         let travel = chassis.max_point_travel_mm(w, dt_s);
         let idle = StepOutcome {
@@ -276,12 +341,12 @@ impl World {
         let mut contacts = Vec::new();
         for _ in 0..CONTACT_ROUNDS {
             let margin = contact::CONTACT_MARGIN_MM + chassis.max_point_travel_mm(w, left_s);
-            contact::find(self, index, pose, margin, &mut contacts);
+            contact::find_in(self, index, pose, margin, grid, &mut contacts);
             let solution =
                 contact::solve(&chassis, pose, w, &contacts, left_s, contact::WALL_FRICTION);
             speeds = solution.speeds;
             blocked |= solution.constrained;
-            let (end, done) = self.sweep(index, pose, speeds, solution.lateral_mm_s, left_s);
+            let (end, done) = self.sweep(index, pose, speeds, solution.lateral_mm_s, left_s, grid);
             self.robots[index].distance_mm += end.1;
             pose = end.0;
             if done >= 1.0 {
@@ -298,7 +363,7 @@ impl World {
         // The solve's search reached at least RELEASE_MM: nothing found and nothing touched
         // means nothing to book.
         if !contacts.is_empty() || !self.robots[index].touching.is_empty() {
-            contact::find(self, index, pose, contact::RELEASE_MM, &mut contacts);
+            contact::find_in(self, index, pose, contact::RELEASE_MM, grid, &mut contacts);
         }
         let mut collisions = Vec::new();
         let body = &mut self.robots[index];
@@ -334,6 +399,7 @@ impl World {
         w: WheelSpeeds,
         lateral_mm_s: f64,
         dt_s: f64,
+        grid: Option<&RobotGrid>,
     ) -> ((Pose, f64), f64) {
         let chassis = self.robots[index].chassis;
         let travel = chassis.max_point_travel_mm(w, dt_s) + lateral_mm_s.abs() * dt_s;
@@ -358,7 +424,9 @@ impl World {
             let next = integrate(pose, sub_dt);
             // Blocked, unless already overlapping at the sub-step's start (a robot placed
             // in a wall moves freely until clear); that rare case is checked only here.
-            if self.obstruction(index, next).is_none() || self.obstruction(index, pose).is_some() {
+            if self.obstruction_in(index, next, grid).is_none()
+                || self.obstruction_in(index, pose, grid).is_some()
+            {
                 path_mm += next.position().distance(pose.position());
                 pose = next;
                 continue;
@@ -366,7 +434,7 @@ impl World {
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             for _ in 0..CONTACT_BISECTIONS {
                 let mid = (lo + hi) / 2.0;
-                if self.obstruction(index, integrate(pose, sub_dt * mid)).is_none() {
+                if self.obstruction_in(index, integrate(pose, sub_dt * mid), grid).is_none() {
                     lo = mid;
                 } else {
                     hi = mid;
@@ -387,6 +455,18 @@ impl World {
         dir: DVec2,
         exclude_robot: Option<usize>,
     ) -> Option<(Hit, Target)> {
+        self.cast_ray_in(origin, dir, exclude_robot, None)
+    }
+
+    /// [`World::cast_ray`], the robots walked cell by cell along the ray in `grid` (the same
+    /// answer).
+    pub fn cast_ray_in(
+        &self,
+        origin: DVec2,
+        dir: DVec2,
+        exclude_robot: Option<usize>,
+        grid: Option<&RobotGrid>,
+    ) -> Option<(Hit, Target)> {
         let mut best: Option<(Hit, Target)> = None;
         let mut offer = |hit: Option<Hit>, target: Target| {
             if let Some(h) = hit {
@@ -401,6 +481,14 @@ impl World {
         for (i, o) in self.obstacles.iter().enumerate() {
             offer(o.ray(origin, dir), Target::Obstacle(i));
         }
+        if let Some(g) = grid {
+            // A robot wins only when strictly nearer than every wall and obstacle.
+            let limit = best.map_or(f64::INFINITY, |(b, _)| b.t_mm);
+            if let Some((h, i)) = g.ray(origin, dir, exclude_robot, limit) {
+                best = Some((h, Target::Robot(i)));
+            }
+            return best;
+        }
         for (i, r) in self.robots.iter().enumerate() {
             if Some(i) != exclude_robot {
                 offer(r.footprint().ray(origin, dir), Target::Robot(i));
@@ -412,6 +500,17 @@ impl World {
     /// Whether the infrared line of sight from robot `tx`'s LED ring to robot `rx`'s
     /// photodiodes clears every wall, obstacle and third robot (3-D: heights count).
     pub fn ir_line_of_sight(&self, tx: usize, rx: usize, params: &IrParams) -> bool {
+        self.ir_line_of_sight_in(tx, rx, params, None)
+    }
+
+    /// [`World::ir_line_of_sight`], third robots looked up in `grid` (the same answer).
+    pub fn ir_line_of_sight_in(
+        &self,
+        tx: usize,
+        rx: usize,
+        params: &IrParams,
+        grid: Option<&RobotGrid>,
+    ) -> bool {
         let p0 = self.robots[tx].pose.position();
         let p1 = self.robots[rx].pose.position();
         let (h0, h1) = (params.led_height_mm, params.photodiode_height_mm);
@@ -424,9 +523,23 @@ impl World {
         };
         let obstacles_clear =
             self.obstacles.iter().all(|o| over(o.segment_span(p0, p1), o.height_mm()));
-        let robots_clear = self.robots.iter().enumerate().all(|(i, r)| {
-            i == tx || i == rx || over(r.footprint().segment_span(p0, p1), r.chassis.height_mm)
-        });
+        let robots_clear = match grid {
+            Some(g) => {
+                let mut near = Vec::new();
+                let r = g.max_radius_mm();
+                g.rect(p0.min(p1) - r, p0.max(p1) + r, &mut near);
+                near.into_iter().all(|i| {
+                    i == tx
+                        || i == rx
+                        || g.footprint(i).is_none_or(|fp| {
+                            over(fp.segment_span(p0, p1), self.robots[i].chassis.height_mm)
+                        })
+                })
+            }
+            None => self.robots.iter().enumerate().all(|(i, r)| {
+                i == tx || i == rx || over(r.footprint().segment_span(p0, p1), r.chassis.height_mm)
+            }),
+        };
         walls_clear && obstacles_clear && robots_clear
     }
 
@@ -434,7 +547,18 @@ impl World {
     /// About 1 us: poses change slowly, so evaluate it once per world step (or per byte),
     /// not per bit, and feed its `bit_error_probability` to the link's [`GilbertElliott`].
     pub fn ir_link(&self, tx: usize, rx: usize, params: &IrParams) -> IrLink {
-        let clear = self.ir_line_of_sight(tx, rx, params);
+        self.ir_link_in(tx, rx, params, None)
+    }
+
+    /// [`World::ir_link`], third robots looked up in `grid` (the same answer).
+    pub fn ir_link_in(
+        &self,
+        tx: usize,
+        rx: usize,
+        params: &IrParams,
+        grid: Option<&RobotGrid>,
+    ) -> IrLink {
+        let clear = self.ir_line_of_sight_in(tx, rx, params, grid);
         infrared::link(&self.robots[tx].pose, &self.robots[rx].pose, params, clear)
     }
 }

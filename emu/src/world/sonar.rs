@@ -51,6 +51,7 @@ use glam::DVec2;
 
 use super::arena::ArenaShape;
 use super::geometry::{Hit, Obb};
+use super::grid::RobotGrid;
 use super::obstacle::Obstacle;
 use super::{Target, World};
 
@@ -393,12 +394,19 @@ pub trait Scene {
     fn surface(&self, target: Target) -> Surface;
     /// Every vertical edge (calls `f` once per edge).
     fn edges(&self, f: &mut dyn FnMut(Edge));
+    /// At least every vertical edge within `radius_mm` of `origin` (others may come too).
+    fn edges_within(&self, origin: DVec2, radius_mm: f64, f: &mut dyn FnMut(Edge)) {
+        let _ = (origin, radius_mm);
+        self.edges(f)
+    }
 }
 
 /// The world as robot `exclude` hears it (its own body is not in the way).
 pub struct WorldScene<'a> {
     pub world: &'a World,
     pub exclude: Option<usize>,
+    /// The robots in a grid at their current poses (the same echoes, found faster).
+    pub grid: Option<&'a RobotGrid>,
 }
 
 /// The air-side corners of a closed outline: `solid_inside` for an obstacle's outline (air
@@ -425,7 +433,7 @@ fn outline_edges(pts: &[DVec2], target: Target, solid_inside: bool, f: &mut dyn 
 
 impl Scene for WorldScene<'_> {
     fn cast(&self, origin: DVec2, dir: DVec2) -> Option<(Hit, Target)> {
-        self.world.cast_ray(origin, dir, self.exclude)
+        self.world.cast_ray_in(origin, dir, self.exclude, self.grid)
     }
 
     fn surface(&self, target: Target) -> Surface {
@@ -446,6 +454,10 @@ impl Scene for WorldScene<'_> {
     }
 
     fn edges(&self, f: &mut dyn FnMut(Edge)) {
+        self.edges_within(DVec2::ZERO, f64::INFINITY, f)
+    }
+
+    fn edges_within(&self, origin: DVec2, radius_mm: f64, f: &mut dyn FnMut(Edge)) {
         let w = self.world;
         for (i, a) in w.arenas.iter().enumerate() {
             match &a.shape {
@@ -465,9 +477,26 @@ impl Scene for WorldScene<'_> {
                 outline_edges(&c, Target::Obstacle(i), true, f);
             }
         }
-        for (i, r) in w.robots.iter().enumerate() {
-            if Some(i) != self.exclude {
-                outline_edges(&r.footprint().corners(), Target::Robot(i), true, f);
+        match self.grid {
+            // The order of the edges does not change the profile (it is sorted by range and
+            // amplitude), but index order is kept anyway.
+            Some(g) => {
+                let mut near = Vec::new();
+                g.near(origin, radius_mm + g.max_radius_mm(), &mut near);
+                for i in near {
+                    if Some(i) != self.exclude {
+                        if let Some(fp) = g.footprint(i) {
+                            outline_edges(&fp.corners(), Target::Robot(i), true, f);
+                        }
+                    }
+                }
+            }
+            None => {
+                for (i, r) in w.robots.iter().enumerate() {
+                    if Some(i) != self.exclude {
+                        outline_edges(&r.footprint().corners(), Target::Robot(i), true, f);
+                    }
+                }
             }
         }
     }
@@ -486,7 +515,24 @@ impl World {
         let pose = self.robots[index].pose;
         let origin = pose.to_world(transducer.position_mm);
         let axis = pose.heading_rad + transducer.angle_rad;
-        let scene = WorldScene { world: self, exclude: Some(index) };
+        let scene = WorldScene { world: self, exclude: Some(index), grid: None };
+        echo_profile(&scene, origin, axis, transducer, params, out);
+    }
+
+    /// [`World::echo_profile`] with the other robots looked up in `grid`, which must hold
+    /// the robots' current poses (the same profile, bit for bit).
+    pub fn echo_profile_in(
+        &self,
+        index: usize,
+        transducer: &Transducer,
+        params: &SonarParams,
+        grid: Option<&RobotGrid>,
+        out: &mut Vec<Echo>,
+    ) {
+        let pose = self.robots[index].pose;
+        let origin = pose.to_world(transducer.position_mm);
+        let axis = pose.heading_rad + transducer.angle_rad;
+        let scene = WorldScene { world: self, exclude: Some(index), grid };
         echo_profile(&scene, origin, axis, transducer, params, out);
     }
 }
@@ -676,7 +722,7 @@ pub fn echo_profile<S: Scene + ?Sized>(
         push(out, c.2 / c.1, c.1.sqrt(), p);
     }
     // Corners and edges.
-    scene.edges(&mut |e: Edge| {
+    scene.edges_within(origin, p.max_range_mm, &mut |e: Edge| {
         let to = e.at - origin;
         let r = to.length();
         if r < 1e-6 || r > p.max_range_mm {
