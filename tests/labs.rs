@@ -321,3 +321,175 @@ fn lab4_starter_does_not_pass_the_check() {
     let r = lab4_run(&lab_source("lab4-infrared.asm", false), 10, Some(0.0));
     assert!(!lab4_failures(&r).is_empty());
 }
+
+// ---- lab 5: a learning automaton and shared experience ----
+
+const LAB5_CASES: usize = 3;
+const LAB5_ACTS: usize = 4;
+const LAB5_TOTAL: u32 = 240;
+const LAB5_STEP: u8 = 4;
+const AHEAD: usize = 0;
+
+/// Robot `i`'s table, `prob[case][action]`.
+fn lab5_table(sim: &Sim, i: usize) -> [[u8; LAB5_ACTS]; LAB5_CASES] {
+    let base = sim.robots[i].symbol("prob").unwrap();
+    let Machine::Learning(m) = &sim.robots[i].machine else { unreachable!() };
+    let mut t = [[0; LAB5_ACTS]; LAB5_CASES];
+    for (c, row) in t.iter_mut().enumerate() {
+        for (a, p) in row.iter_mut().enumerate() {
+            *p = m.hw.peek(base + (c * LAB5_ACTS + a) as u16);
+        }
+    }
+    t
+}
+
+/// The lab's update rule, written again from its page: Alpha = +1 moves min(STEP, p_j) from
+/// each other action j to the chosen one, Alpha = -1 moves min(STEP, p_n) from the chosen
+/// one to each other in turn (j = 0, 1, ...).
+fn lab5_update(row: &mut [u8; LAB5_ACTS], n: usize, alpha: i8) {
+    for j in (0..LAB5_ACTS).filter(|&j| j != n) {
+        if alpha > 0 {
+            let g = row[j].min(LAB5_STEP);
+            row[j] -= g;
+            row[n] += g;
+        } else if alpha < 0 {
+            let g = row[n].min(LAB5_STEP);
+            row[n] -= g;
+            row[j] += g;
+        }
+    }
+}
+
+/// The records robot `i` sent, decoded from its keyed frames: (case, action, Alpha) in order;
+/// each record's framing, ID sequence and check verified.
+fn lab5_sent_records(sim: &Sim, i: usize) -> Vec<(usize, usize, i8)> {
+    let bytes = keyed_bytes(sim, i);
+    assert_eq!(bytes.len() % 5, 0, "whole records");
+    bytes
+        .chunks(5)
+        .enumerate()
+        .map(|(k, r)| {
+            assert_eq!((r[0], r[1]), (0xA5, k as u8), "SYNC and the ID of record {k}");
+            assert_eq!(r[1] ^ r[2] ^ r[3] ^ 0x5A, r[4], "the check of record {k}");
+            (usize::from(r[2] >> 4), usize::from(r[2] & 15), r[3] as i8)
+        })
+        .collect()
+}
+
+fn share(t: &[[u8; LAB5_ACTS]; LAB5_CASES], case: usize, act: usize) -> f64 {
+    t[case][act] as f64 / LAB5_TOTAL as f64
+}
+
+/// The bar for learning alone, fixed before the solution first ran: after 30 s (about 150
+/// evaluations) the table has moved from 1/4 everywhere toward what the paper's rules
+/// reward: ahead in case 0 (nothing near) at least 0.5; ahead when something is near
+/// (cases 1, 2) at most 0.15; every row still sums to 240.
+fn lab5_learning_failures(t: &[[u8; LAB5_ACTS]; LAB5_CASES]) -> Vec<String> {
+    let mut bad = Vec::new();
+    if t.iter().any(|row| row.iter().map(|&p| p as u32).sum::<u32>() != LAB5_TOTAL) {
+        bad.push(format!("a row does not sum to {LAB5_TOTAL}: {t:?}"));
+    }
+    if share(t, 0, AHEAD) < 0.5 || share(t, 1, AHEAD) > 0.15 || share(t, 2, AHEAD) > 0.15 {
+        bad.push(format!("not toward the good actions: {t:?}"));
+    }
+    bad
+}
+
+fn lab5_sim(rom: &Path, seed: u64, modes: [u8; 2], packet_loss: Option<f64>, s_t: u64) -> Sim {
+    let mut s = lab_scenario("lab5.toml", rom);
+    s.seed = seed;
+    for (r, m) in s.robots.iter_mut().zip(modes) {
+        r.mode = m;
+    }
+    if let Some(p) = packet_loss {
+        s.ir_loss = robo80_emu::world::GilbertElliott::calibrated(p, 230, 120.0, 0.5).unwrap();
+    }
+    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
+    sim.run_until(Tstates::from_ms(s_t * 1_000), |_| {});
+    sim
+}
+
+fn lab5_alone_failures(rom: &Path, seeds: std::ops::RangeInclusive<u64>) -> Vec<String> {
+    let mut bad = Vec::new();
+    for seed in seeds {
+        let sim = lab5_sim(rom, seed, [0, 0], None, 30);
+        for i in 0..2 {
+            let t = lab5_table(&sim, i);
+            eprintln!(
+                "lab 5 alone, seed {seed}, robot {i}: {t:?}, {} evals",
+                word(&sim, i, "evals")
+            );
+            bad.extend(lab5_learning_failures(&t).into_iter().map(|e| format!("{seed}/{i}: {e}")));
+        }
+    }
+    bad
+}
+
+#[test]
+fn lab5_solution_learns_toward_the_good_actions() {
+    let bad = lab5_alone_failures(&lab_source("lab5-learner.asm", true), 1..=3);
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+/// Robot 1 is an observer (mode 12: share, observe): it never moves or evaluates, so every
+/// change of its table comes from robot 0's records. On a perfect link its table must be
+/// exactly robot 0's records replayed through the update rule (all of them, or all but the
+/// last, which may still be on the air).
+fn lab5_sharing_failures(rom: &Path) -> Vec<String> {
+    let sim = lab5_sim(rom, 1, [4, 12], Some(0.0), 30);
+    let records = lab5_sent_records(&sim, 0);
+    let seen = lab5_table(&sim, 1);
+    let mut replay = [[(LAB5_TOTAL / LAB5_ACTS as u32) as u8; LAB5_ACTS]; LAB5_CASES];
+    let mut before_last = replay;
+    for &(c, a, alpha) in &records {
+        before_last = replay;
+        lab5_update(&mut replay[c], a, alpha);
+    }
+    let nonzero = records.iter().filter(|r| r.2 != 0).count();
+    let applied = word(&sim, 1, "rec_applied") as usize;
+    eprintln!(
+        "lab 5 sharing: robot 0 sent {} records ({nonzero} with Alpha <> 0), robot 1 applied {applied}; its table {seen:?}",
+        records.len()
+    );
+    let mut bad = Vec::new();
+    if sim.world.robots[1].distance_mm != 0.0 || word(&sim, 1, "evals") != 0 {
+        bad.push("the observer moved or evaluated".into());
+    }
+    if records.len() < 100 || (seen != replay && seen != before_last) {
+        bad.push(format!("observer {seen:?}, replay {replay:?}"));
+    }
+    if applied + 1 < nonzero || applied > nonzero {
+        bad.push(format!("{applied} applied of {nonzero}"));
+    }
+    bad.extend(lab5_learning_failures(&seen));
+    bad
+}
+
+#[test]
+fn lab5_solution_applies_the_records_it_receives() {
+    let bad = lab5_sharing_failures(&lab_source("lab5-learner.asm", true));
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+#[test]
+fn lab5_solution_counts_the_records_the_lossy_link_loses() {
+    // Both robots learn and share (mode 4) over the paper's link for 30 s.
+    let sim = lab5_sim(&lab_source("lab5-learner.asm", true), 1, [4, 4], None, 30);
+    for (tx, rx) in [(0, 1), (1, 0)] {
+        let sent = lab5_sent_records(&sim, tx).len();
+        let (got, lost) = (word(&sim, rx, "rec_rx") as usize, word(&sim, rx, "rec_lost") as usize);
+        let bad = word(&sim, rx, "rec_bad");
+        eprintln!("lab 5 lossy: robot {tx} sent {sent}, robot {rx} received {got}, lost {lost}, {bad} failed the check");
+        // Every record is received or counted lost, but for the last few (a record on the
+        // air, or lost ones no later ID has revealed yet).
+        assert!(got + lost <= sent && got + lost + 3 >= sent, "{got} + {lost} of {sent}");
+        assert!(got > 0 && word(&sim, rx, "rec_applied") > 0);
+    }
+}
+
+#[test]
+fn lab5_starter_does_not_pass_the_checks() {
+    let rom = lab_source("lab5-learner.asm", false);
+    assert!(!lab5_alone_failures(&rom, 1..=1).is_empty());
+    assert!(!lab5_sharing_failures(&rom).is_empty());
+}
