@@ -143,7 +143,7 @@ fn lab2_starter_does_not_pass_the_check() {
 
 /// The bar, fixed before the solution was first run: in the lab's ellipse with three
 /// obstacles, for each of seeds 1, 2, 3 and 60 s of robot time, a path of at least 12 m
-/// (0.2 m/s on average, under a third of the 0.66 m/s cruise: a simple avoider spends much of its
+/// (0.2 m/s on average, under a third of the 0.65 m/s cruise: a simple avoider spends much of its
 /// time turning in a 1.8 x 1.3 m ellipse), at most 3 contacts begun, and in contact during
 /// at most 3 % of the time.
 const LAB3_SECONDS: u64 = 60;

@@ -11,7 +11,7 @@ VBASE       equ 00h
 NEAR_FWD    equ 300 * 1000 / 686    ; counts: 300 mm ahead is near (437)
 NEAR_SIDE   equ 250 * 1000 / 686    ; 250 mm on a diagonal (364)
 FAR_SIDE    equ 450 * 1000 / 686    ; 450 mm on a diagonal: veer (655)
-FWD         equ MODE_FWD | 10       ; 10/15 duty: about 0.66 m/s
+FWD         equ MODE_FWD | 10       ; 10/15 duty: about 0.65 m/s (12: 0.8, 15: 1.0)
 SLOW        equ MODE_FWD | 6
 SPIN        equ 8
 r_fwd       equ RAM_START + 00h     ; counts (1575 = time-out, nothing in range)
