@@ -2,7 +2,7 @@
 //! `cargo build -p z80-bench --release --example profile_core`, then
 //! `valgrind --tool=callgrind target/release/examples/profile_core sieve 5` (or `perf record`).
 
-use z80_bench::cpubench::{run_robo80, PROGRAMS};
+use z80_bench::cpubench::{run_robo80, run_robo80_until, PROGRAMS};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -13,9 +13,12 @@ fn main() {
         std::process::exit(2);
     };
     let loaded = p.load().unwrap_or_else(|e| panic!("{e}"));
+    // The count and the end from one checked run, then `run_until` as the race runs it.
+    let (run, _) = run_robo80(&loaded);
     let mut instructions = 0;
     for _ in 0..reps {
-        instructions += run_robo80(&loaded).0.instructions;
+        run_robo80_until(&loaded, run.tstates);
+        instructions += run.instructions;
     }
     println!("{name}: {instructions} instructions");
 }

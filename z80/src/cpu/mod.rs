@@ -330,9 +330,13 @@ impl Z80 {
     /// Per-instruction bookkeeping of the hidden state: EI delay, the LD A,I flag, Q.
     #[inline(always)]
     fn begin_instruction(&mut self) {
-        self.regs.ei = false;
-        self.regs.reti_delay = false;
-        self.regs.p = false;
+        // Mostly all false already: tested rather than stored (the host CPU does one store
+        // per cycle on this machine, two loads).
+        if self.regs.ei | self.regs.reti_delay | self.regs.p {
+            self.regs.ei = false;
+            self.regs.reti_delay = false;
+            self.regs.p = false;
+        }
         self.last_q = self.regs.q;
         self.regs.q = 0;
     }
