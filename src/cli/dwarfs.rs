@@ -21,12 +21,15 @@ pub struct DwarfsArgs {
     /// Results folder (default: robo80-results/run-NNN).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite the files in an existing --out folder.
+    /// Overwrite the files in an existing --out folder and an existing --html file.
     #[arg(long)]
     pub force: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Also write a replay page (see `robo80 run --html`).
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
 }
 
 /// The set-up: one Dwarf in one of the paper's ellipses, starting at the centre.
@@ -59,6 +62,7 @@ pub fn run(args: DwarfsArgs) -> ExitCode {
         quiet: args.quiet,
         save_snapshot: None,
         resume: None,
+        html: args.html,
     };
     match run_scenario(sc, &run_args, &format!("robo80 dwarfs (mode {})", args.mode)) {
         Ok(()) => ExitCode::SUCCESS,

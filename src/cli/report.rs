@@ -174,7 +174,7 @@ pub fn check_output_file(path: &Path, force: bool, option: &str) -> Result<(), S
         return Err(format!(
             "{option} {}: is a folder; name a file in it, e.g. {}",
             path.display(),
-            path.join("robo80.snapshot").display()
+            path.join(if option == "--html" { "replay.html" } else { "robo80.snapshot" }).display()
         ));
     }
     if path.exists() && !force {

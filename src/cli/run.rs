@@ -1,9 +1,12 @@
 //! `robo80 run`: the main job. Checks the CPU core, runs a scenario (the paper's set-up when
-//! none is given) with a progress bar, prints the summary, and writes a results folder.
+//! none is given) with a progress bar, prints the summary, and writes a results folder (and,
+//! with `--html`, a replay page: `robo80_emu::trace::replay`, docs/replay.md).
 
 use super::report;
 use robo80_emu::scenario::Scenario;
 use robo80_emu::sim::{Sim, SimOptions};
+use robo80_emu::trace::html::replay_html;
+use robo80_emu::trace::replay::{ReplayRecorder, FRAME_HZ};
 use robo80_emu::Tstates;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,7 +26,8 @@ pub struct RunArgs {
     /// Results folder (default: robo80-results/run-NNN, a new one each run).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite the files in an existing --out folder and an existing --save-snapshot file.
+    /// Overwrite the files in an existing --out folder and an existing --save-snapshot or
+    /// --html file.
     #[arg(long)]
     pub force: bool,
     /// Threads for the robots' electronics, synchronised every 0.4 ms quantum: with two
@@ -41,6 +45,11 @@ pub struct RunArgs {
     /// scenario and seed come from the snapshot).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "seed"])]
     pub resume: Option<PathBuf>,
+    /// Also write a replay page: one self-contained HTML file (no network) that plays the run
+    /// back, 10 frames per second of robot time (arenas, robots, trails, sonar, motors, the
+    /// learner's tables and fitness). At most 3600 s of robot time.
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<PathBuf>,
 }
 
 impl Default for RunArgs {
@@ -56,6 +65,7 @@ impl Default for RunArgs {
             quiet: false,
             save_snapshot: None,
             resume: None,
+            html: None,
         }
     }
 }
@@ -121,6 +131,9 @@ fn check_outputs(args: &RunArgs) -> Result<report::ResultsDir, String> {
     if let Some(path) = &args.save_snapshot {
         report::check_output_file(path, args.force, "--save-snapshot")?;
     }
+    if let Some(path) = &args.html {
+        report::check_output_file(path, args.force, "--html")?;
+    }
     report::ResultsDir::plan(args.out.as_deref(), args.force)
 }
 
@@ -144,16 +157,28 @@ fn run_sim(mut sim: Sim, seconds: f64, args: &RunArgs, title: &str) -> Result<()
     }
     let start = sim.now;
     let until = start + Tstates((seconds * robo80_emu::time::CPU_CLOCK_HZ as f64).round() as u64);
+    let mut replay = match &args.html {
+        Some(_) => {
+            Some(ReplayRecorder::new(&sim, title, until).map_err(|e| format!("--html: {e}"))?)
+        }
+        None => None,
+    };
     let pb = report::progress_bar(until.0 - start.0, args.quiet);
     let started = Instant::now();
     let mut next_tick = 0u64;
-    sim.run_until(until, |now| {
+    // Sim::run_until's loop, with the replay watching after every quantum.
+    while sim.now < until {
+        sim.step_quantum();
+        if let Some(r) = &mut replay {
+            r.observe(&sim);
+        }
+        let now = sim.now;
         if now.0 >= next_tick {
             pb.set_position(now.0.min(until.0) - start.0);
             pb.set_message(format!("{:.1} s", now.as_secs_f64()));
             next_tick = now.0 + 8_000_000;
         }
-    });
+    }
     let wall = started.elapsed();
     pb.finish_and_clear();
     let text = report::summary_text(title, &sim.summary());
@@ -168,6 +193,18 @@ fn run_sim(mut sim: Sim, seconds: f64, args: &RunArgs, title: &str) -> Result<()
             "snapshot in {} (robot time {:.3} s)",
             path.display(),
             sim.now.as_secs_f64()
+        ));
+    }
+    if let (Some(path), Some(r)) = (&args.html, replay) {
+        let replay = r.finish();
+        let page = replay_html(&replay);
+        std::fs::write(path, &page).map_err(|e| format!("--html {}: {e}", path.display()))?;
+        report::say_line(&format!(
+            "replay in {} ({} frames at {} Hz, {} KB)",
+            path.display(),
+            replay.frames.len(),
+            FRAME_HZ,
+            page.len().div_ceil(1024)
         ));
     }
     Ok(())

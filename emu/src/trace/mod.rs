@@ -4,10 +4,13 @@
 //! up to a bounded number of events (so a long run cannot eat the host's memory); the boards
 //! keep one when asked. [`probe`] watches one robot step by step without disturbing it;
 //! [`tracer`] turns that into the text trace (instructions, bus, interrupts) with the ROM's
-//! [`symbols`]; [`vcd`] writes waveforms for GTKWave, Surfer and friends.
+//! [`symbols`]; [`vcd`] writes waveforms for GTKWave, Surfer and friends; [`replay`] records
+//! every robot's frames at 10 Hz and [`html`] writes them into a self-contained replay page.
 
 pub mod debugger;
+pub mod html;
 pub mod probe;
+pub mod replay;
 pub mod symbols;
 pub mod tracer;
 pub mod vcd;
