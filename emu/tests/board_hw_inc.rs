@@ -1,98 +1,157 @@
-//! `asm-learner/include/hw.inc` (the firmware's port names) agrees with the board's tables.
+//! `asm-learner/include/hw.inc` (the firmware's names) is generated from the board's tables
+//! (`robo80_emu::board::hw_inc`): the committed file must be what the tables give, every name
+//! must assemble to its table value, and the names the hand-written file had keep their
+//! values. On a difference this fails; `ROBO80_BLESS_DOCS=1 cargo test -p robo80-emu
+//! --release --test board_hw_inc` rewrites the file.
 
-use robo80_peripherals::portmap::{LEARNER_IRQS, LEARNER_PORTS};
+use robo80_emu::board::hw_inc;
+use robo80_peripherals::portmap::{port_block, DeviceId, LEARNER_IRQS};
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 
-fn equates() -> BTreeMap<String, i64> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../asm-learner/include/hw.inc");
-    let src = format!("{}\n org 0\n nop\n", std::fs::read_to_string(path).unwrap());
+fn path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(hw_inc::PATH)
+}
+
+/// The symbols of `text` as our assembler reads them.
+fn equates(text: &str) -> BTreeMap<String, i64> {
+    let src = format!("{text}\n org 0\n nop\n");
     let asm = robo80_rom::assemble_str("hw.inc", &src).unwrap_or_else(|e| panic!("{e}"));
     asm.rom.symbols.iter().map(|s| (s.name.to_uppercase(), s.value)).collect()
 }
 
-fn port_of(device: &str, register: &str) -> i64 {
-    let block = LEARNER_PORTS.iter().find(|b| b.device == device).unwrap();
-    let reg = block.registers.registers.iter().find(|r| r.name == register).unwrap();
-    (block.base + reg.offset) as i64
+#[test]
+fn the_committed_hw_inc_is_the_generated_one() {
+    let want = hw_inc::generate().unwrap_or_else(|e| panic!("{e}"));
+    let path = path();
+    let have = std::fs::read_to_string(&path).unwrap_or_default();
+    if have == want {
+        return;
+    }
+    if std::env::var_os("ROBO80_BLESS_DOCS").is_some_and(|v| v == "1") {
+        std::fs::write(&path, want).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        return;
+    }
+    let line = have
+        .lines()
+        .zip(want.lines())
+        .position(|(a, b)| a != b)
+        .map_or(have.lines().count().min(want.lines().count()) + 1, |i| i + 1);
+    panic!(
+        "{}:{line}: differs from what the register tables generate; regenerate it with \
+         `ROBO80_BLESS_DOCS=1 cargo test -p robo80-emu --release --test board_hw_inc`",
+        path.display()
+    );
 }
 
+/// The values below are copied from the hand-written hw.inc this file replaced (and from
+/// docs/hardware.md's port map): firmware and the course labs use these names.
 #[test]
-fn port_names_match_the_port_map() {
-    let eq = equates();
-    let cases = [
-        ("INTC_VECTOR", "intc", "VECTOR"),
-        ("INTC_ENABLE", "intc", "ENABLE"),
-        ("INTC_PENDING", "intc", "PENDING"),
-        ("INTC_IN_SERVICE", "intc", "IN_SERVICE"),
-        ("TMR_CTRL0", "timer", "CTRL0"),
-        ("TMR_TC0", "timer", "TC0"),
-        ("TMR_COUNT0", "timer", "COUNT0"),
-        ("TMR_STATUS0", "timer", "STATUS0"),
-        ("TMR_CTRL1", "timer", "CTRL1"),
-        ("TMR_TC1", "timer", "TC1"),
-        ("TMR_STATUS1", "timer", "STATUS1"),
-        ("TMR_CTRL2", "timer", "CTRL2"),
-        ("TMR_TC2", "timer", "TC2"),
-        ("TMR_STATUS2", "timer", "STATUS2"),
-        ("SONAR_CTRL", "sonar", "CTRL"),
-        ("SONAR_STATUS", "sonar", "STATUS"),
-        ("SONAR_RANGE_LO", "sonar", "RANGE_LO"),
-        ("SONAR_RANGE_HI", "sonar", "RANGE_HI"),
-        ("MOTOR_LEFT", "motor", "LEFT"),
-        ("MOTOR_RIGHT", "motor", "RIGHT"),
-        ("MOTOR_FAULTS", "motor", "FAULTS"),
-        ("IR_DATA", "ir", "DATA"),
-        ("IR_STATUS", "ir", "STATUS"),
-        ("IR_CTRL", "ir", "CTRL"),
-        ("IR_CHANNEL", "ir", "CHANNEL"),
-        ("PANEL_SWITCHES", "panel", "SWITCHES"),
-        ("PANEL_LEDS", "panel", "LEDS"),
+fn the_hand_written_names_keep_their_values() {
+    let eq = equates(&hw_inc::generate().unwrap());
+    let old: [(&str, i64); 69] = [
+        ("RAM_START", 0x8000),
+        ("RAM_SIZE", 0x8000),
+        ("INTC_VECTOR", 0x00),
+        ("INTC_ENABLE", 0x01),
+        ("INTC_PENDING", 0x02),
+        ("INTC_IN_SERVICE", 0x03),
+        ("SRC_IR", 0),
+        ("SRC_SONAR", 1),
+        ("SRC_TIMER0", 2),
+        ("SRC_TIMER1", 3),
+        ("SRC_TIMER2", 4),
+        ("SRC_TIMER3", 5),
+        ("TMR_CTRL0", 0x10),
+        ("TMR_TC0", 0x11),
+        ("TMR_COUNT0", 0x12),
+        ("TMR_STATUS0", 0x13),
+        ("TMR_CTRL1", 0x14),
+        ("TMR_TC1", 0x15),
+        ("TMR_STATUS1", 0x17),
+        ("TMR_CTRL2", 0x18),
+        ("TMR_TC2", 0x19),
+        ("TMR_STATUS2", 0x1B),
+        ("TMR_IE", 0x80),
+        ("TMR_COUNTER", 0x40),
+        ("TMR_P256", 0x20),
+        ("TMR_RUN", 0x01),
+        ("TMR_ZC", 0x01),
+        ("SONAR_CTRL", 0x20),
+        ("SONAR_STATUS", 0x21),
+        ("SONAR_RANGE_LO", 0x22),
+        ("SONAR_RANGE_HI", 0x23),
+        ("SONAR_IE", 0x80),
+        ("SONAR_HOLD_MIN", 0x08),
+        ("SONAR_START", 0x04),
+        ("SONAR_FORWARD", 0),
+        ("SONAR_LEFT", 1),
+        ("SONAR_RIGHT", 2),
+        ("SONAR_BUSY", 0x80),
+        ("SONAR_DONE", 0x40),
+        ("SONAR_TIMEOUT", 0x20),
+        ("MOTOR_LEFT", 0x30),
+        ("MOTOR_RIGHT", 0x31),
+        ("MOTOR_FAULTS", 0x32),
+        ("MODE_COAST", 0x00),
+        ("MODE_FWD", 0x40),
+        ("MODE_REV", 0x80),
+        ("MODE_BRAKE", 0xC0),
+        ("IR_DATA", 0x40),
+        ("IR_STATUS", 0x41),
+        ("IR_CTRL", 0x42),
+        ("IR_CHANNEL", 0x43),
+        ("IR_RX_FULL", 0x01),
+        ("IR_OVERRUN", 0x02),
+        ("IR_FRAMING", 0x04),
+        ("IR_TX_EMPTY", 0x08),
+        ("IR_TX_IDLE", 0x10),
+        ("IR_CARRIER", 0x20),
+        ("IR_RX_IE", 0x01),
+        ("IR_TX_IE", 0x02),
+        ("IR_ERR_IE", 0x04),
+        ("PANEL_SWITCHES", 0x50),
+        ("PANEL_LEDS", 0x51),
+        // new names, by hand from the bit diagrams in docs/hardware.md
+        ("MOTOR_MODE", 0xC0),
+        ("MOTOR_MODE_SHIFT", 6),
+        ("MOTOR_SPEED", 0x0F),
+        ("IR_TX_CH", 0x70),
+        ("IR_TX_CH_SHIFT", 4),
+        ("TMR_CTRL3", 0x1C),
+        ("INTC_VBASE", 0xF0),
     ];
-    for (name, device, register) in cases {
-        assert_eq!(eq.get(name), Some(&port_of(device, register)), "{name}");
+    for (name, value) in old {
+        assert_eq!(eq.get(name), Some(&value), "{name}");
     }
 }
 
+/// Every port and field name assembles to the value of its table entry (the generator and
+/// the assembler agree on what the text says).
 #[test]
-fn bit_names_match_the_register_fields() {
-    let eq = equates();
-    let field_mask = |device: &str, register: &str, field: &str| -> i64 {
-        let block = LEARNER_PORTS.iter().find(|b| b.device == device).unwrap();
-        let reg = block.registers.registers.iter().find(|r| r.name == register).unwrap();
-        let f = reg.fields.iter().find(|f| f.name == field).unwrap_or_else(|| panic!("{field}"));
-        (((1u16 << f.width) - 1) << f.lsb) as i64
-    };
-    let cases = [
-        ("SONAR_IE", "sonar", "CTRL", "IE"),
-        ("SONAR_HOLD_MIN", "sonar", "CTRL", "HOLD_MIN"),
-        ("SONAR_START", "sonar", "CTRL", "START"),
-        ("SONAR_BUSY", "sonar", "STATUS", "BUSY"),
-        ("SONAR_DONE", "sonar", "STATUS", "DONE"),
-        ("SONAR_TIMEOUT", "sonar", "STATUS", "TIMEOUT"),
-        ("IR_RX_FULL", "ir", "STATUS", "RX_FULL"),
-        ("IR_OVERRUN", "ir", "STATUS", "OVERRUN"),
-        ("IR_FRAMING", "ir", "STATUS", "FRAMING"),
-        ("IR_TX_EMPTY", "ir", "STATUS", "TX_EMPTY"),
-        ("IR_TX_IDLE", "ir", "STATUS", "TX_IDLE"),
-        ("IR_CARRIER", "ir", "STATUS", "CARRIER"),
-        ("IR_RX_IE", "ir", "CTRL", "RX_IE"),
-        ("IR_TX_IE", "ir", "CTRL", "TX_IE"),
-        ("IR_ERR_IE", "ir", "CTRL", "ERR_IE"),
-        ("TMR_IE", "timer", "CTRL0", "IE"),
-        ("TMR_COUNTER", "timer", "CTRL0", "COUNTER"),
-        ("TMR_P256", "timer", "CTRL0", "P256"),
-        ("TMR_RUN", "timer", "CTRL0", "RUN"),
-        ("TMR_ZC", "timer", "STATUS0", "ZC"),
-    ];
-    for (name, device, register, field) in cases {
-        assert_eq!(eq.get(name), Some(&field_mask(device, register, field)), "{name}");
+fn every_name_assembles_to_its_table_value() {
+    let eq = equates(&hw_inc::generate().unwrap());
+    let mut checked = 0;
+    for id in DeviceId::ALL {
+        let block = port_block(id);
+        for r in block.registers.registers {
+            let name = format!("{}_{}", block.asm_prefix, r.name);
+            assert_eq!(eq.get(&name), Some(&i64::from(block.base + r.offset)), "{name}");
+            checked += 1;
+            for f in r.fields.iter().filter(|f| f.width < 8) {
+                let name = format!("{}_{}", block.asm_prefix, f.name);
+                assert_eq!(eq.get(&name), Some(&i64::from(f.mask())), "{name}");
+                for v in f.values {
+                    let name = format!("{}_{}_{}", block.asm_prefix, f.name, v.name);
+                    let placed = i64::from(v.value) << f.lsb;
+                    assert_eq!(eq.get(&name), Some(&placed), "{name}");
+                }
+            }
+        }
     }
-    for (k, src) in LEARNER_IRQS.iter().enumerate() {
-        let name = match (src.device, k) {
-            ("ir", _) => "SRC_IR".to_string(),
-            ("sonar", _) => "SRC_SONAR".to_string(),
-            (_, k) => format!("SRC_TIMER{}", k - 2),
-        };
-        assert_eq!(eq.get(&name), Some(&(src.source as i64)), "{name}");
+    assert_eq!(checked, 4 + 16 + 4 + 3 + 4 + 2, "every register of the six devices");
+    for q in &LEARNER_IRQS {
+        let name = robo80_peripherals::portmap::irq_symbol(q);
+        assert_eq!(eq.get(&name), Some(&i64::from(q.source)), "{name}");
     }
 }

@@ -26,4 +26,10 @@ pub trait Device {
     fn next_event_t(&self) -> Option<u64>;
     /// The interrupt request line (level, active high), as of the device's current time.
     fn irq(&self) -> bool;
+    /// Request line `line` of a device with several (the timer: one per channel, as the CTC
+    /// has; [`crate::portmap::LEARNER_IRQS`] says which line sits where in the chain). A
+    /// device with one line has only line 0, which is [`Device::irq`].
+    fn irq_line(&self, line: u8) -> bool {
+        line == 0 && self.irq()
+    }
 }

@@ -26,7 +26,7 @@
 //! | 7 | no echo (time-out) |
 
 use crate::error::PeripheralError;
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::RegisterBlock;
 use crate::rng;
 use crate::sonar::{EchoProfile, FrontEnd};
 use rand_pcg::Pcg32;
@@ -73,50 +73,61 @@ pub fn sensor_nibble(left_mm: Option<f64>, right_mm: Option<f64>) -> u8 {
         (None, Some(r)) => (1, Some(r)),
         (None, None) => (0, None),
     };
-    dir << 3 | range_code(near)
+    address::DIR.put(address::RANGE.put(0, range_code(near)), dir)
 }
 
 /// The EEPROM address: A7..A4 mode switches, A3..A0 sensor nibble.
 pub fn eeprom_address(mode: u8, nibble: u8) -> u8 {
-    (mode & 0x0F) << 4 | (nibble & 0x0F)
+    let sensors = address::DIR.mask() | address::RANGE.mask();
+    address::MODE.put(nibble & sensors, mode)
 }
 
 /// The EEPROM data split into (left, right) motor nibbles: D7..D4 left, D3..D0 right.
-pub fn split_motor_data(data: u8) -> (u8, u8) {
-    (data >> 4, data & 0x0F)
+pub fn split_motor_data(byte: u8) -> (u8, u8) {
+    let left = data::L_DIR.get(byte) << data::R_DIR.lsb | data::L_SPEED.get(byte);
+    let right = byte & (data::R_DIR.mask() | data::R_SPEED.mask());
+    (left, right)
 }
 
-/// Bit layout of the EEPROM address (documentation table; "offset" is meaningless here).
+/// Bit layout of the EEPROM address (wired, not a port: the register's offset means nothing).
+pub mod address {
+    use crate::regs::{Access, Field, Register};
+    pub const MODE: Field = Field::new("MODE", 4, 4, Access::R, "mode select switches");
+    pub const DIR: Field = Field::new("DIR", 3, 1, Access::R, "1 = nearest obstacle on the right");
+    pub const RANGE: Field =
+        Field::new("RANGE", 0, 3, Access::R, "range code 0..6, 7 = nothing in range");
+    pub const REG: Register =
+        Register::new(0, "ADDRESS", "A7..A0 of the EEPROM", &[MODE, DIR, RANGE]);
+}
+
+/// Bit layout of the EEPROM data: two 4-bit motor commands, each laid out as
+/// [`crate::motor::nibble`] reads it (the right one in place, the left one four bits up).
+pub mod data {
+    use crate::regs::{Access, Field, Register};
+    pub const L_DIR: Field =
+        Field::new("L_DIR", 7, 1, Access::R, "left motor: 1 forward, 0 reverse");
+    pub const L_SPEED: Field =
+        Field::new("L_SPEED", 4, 3, Access::R, "left motor: 0 stop (brake), 1..7 duty/7");
+    pub const R_DIR: Field =
+        Field::new("R_DIR", 3, 1, Access::R, "right motor: 1 forward, 0 reverse");
+    pub const R_SPEED: Field =
+        Field::new("R_SPEED", 0, 3, Access::R, "right motor: 0 stop (brake), 1..7 duty/7");
+    pub const REG: Register =
+        Register::new(0, "DATA", "D7..D0 of the EEPROM", &[L_DIR, L_SPEED, R_DIR, R_SPEED]);
+}
+
+/// Bit layout of the EEPROM address (documentation table).
 pub static ADDRESS_LAYOUT: RegisterBlock = RegisterBlock {
     device: "dwarf_address",
     title: "Seven Dwarf EEPROM address (wired, not a port)",
-    registers: &[Register {
-        offset: 0,
-        name: "ADDRESS",
-        doc: "A7..A0 of the EEPROM",
-        fields: &[
-            Field::new("MODE", 4, 4, Access::R, "mode select switches"),
-            Field::new("DIR", 3, 1, Access::R, "1 = nearest obstacle on the right"),
-            Field::new("RANGE", 0, 3, Access::R, "range code 0..6, 7 = nothing in range"),
-        ],
-    }],
+    registers: &[address::REG],
 };
 
 /// Bit layout of the EEPROM data (documentation table).
 pub static DATA_LAYOUT: RegisterBlock = RegisterBlock {
     device: "dwarf_data",
     title: "Seven Dwarf EEPROM data = two 4-bit motor commands (wired, not a port)",
-    registers: &[Register {
-        offset: 0,
-        name: "DATA",
-        doc: "D7..D0 of the EEPROM",
-        fields: &[
-            Field::new("L_DIR", 7, 1, Access::R, "left motor: 1 forward, 0 reverse"),
-            Field::new("L_SPEED", 4, 3, Access::R, "left motor: 0 stop (brake), 1..7 duty/7"),
-            Field::new("R_DIR", 3, 1, Access::R, "right motor: 1 forward, 0 reverse"),
-            Field::new("R_SPEED", 0, 3, Access::R, "right motor: 0 stop (brake), 1..7 duty/7"),
-        ],
-    }],
+    registers: &[data::REG],
 };
 
 /// The 256-byte look-up table. Part: an AT28C16 (2K x 8 parallel EEPROM, 150 ns access) with
@@ -264,6 +275,18 @@ mod tests {
         assert_eq!(sensor_nibble(None, None), 0b0111);
         assert_eq!(eeprom_address(0x3, 0b1001), 0x39);
         assert_eq!(split_motor_data(0xF9), (0xF, 0x9));
+    }
+
+    #[test]
+    fn data_layout_is_two_motor_nibbles() {
+        use crate::motor::nibble;
+        for (dir, speed, up) in [(data::R_DIR, data::R_SPEED, 0), (data::L_DIR, data::L_SPEED, 4)] {
+            assert_eq!((dir.lsb, dir.width), (nibble::DIR.lsb + up, nibble::DIR.width));
+            assert_eq!((speed.lsb, speed.width), (nibble::SPEED.lsb + up, nibble::SPEED.width));
+        }
+        // by hand: 1010_0011 = left forward speed 2, right reverse speed 3
+        assert_eq!(split_motor_data(0b1010_0011), (0b1010, 0b0011));
+        assert_eq!(eeprom_address(0xF5, 0xFB), 0x5B);
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //! high byte of the table address). An acknowledge with nothing eligible returns `0xFF`, the
 //! idle data bus.
 
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::RegisterBlock;
 
 /// The most sources the chain takes (a vector holds the index in bits 3..1).
 pub const MAX_SOURCES: usize = 8;
@@ -30,39 +30,60 @@ pub mod offset {
     pub const IN_SERVICE: u8 = 3;
 }
 
+/// `VECTOR` (+0): the vector base and the source of the last acknowledge.
+pub mod vector {
+    use crate::regs::{Access, Field, Register};
+    pub const VBASE: Field = Field::new("VBASE", 4, 4, Access::RW, "high nibble of every vector");
+    pub const SRC: Field = Field::new("SRC", 1, 3, Access::R, "source of the last acknowledge");
+    pub const REG: Register = Register::new(
+        super::offset::VECTOR,
+        "VECTOR",
+        "vector base; the acknowledged vector is VBASE<<4 | source<<1",
+        &[VBASE, SRC],
+    );
+}
+
+/// `ENABLE` (+1): one enable bit per source.
+pub mod enable {
+    use crate::regs::{Access, Field, Register};
+    pub const EN: Field = Field::new("EN", 0, 8, Access::RW, "1 = source may interrupt");
+    pub const REG: Register = Register::new(
+        super::offset::ENABLE,
+        "ENABLE",
+        "per-source enable, bit n = source n (0 = highest priority)",
+        &[EN],
+    );
+}
+
+/// `PENDING` (+2): the request lines.
+pub mod pending {
+    use crate::regs::{Access, Field, Register};
+    pub const REQ: Field = Field::new("REQ", 0, 8, Access::R, "1 = source requests");
+    pub const REG: Register = Register::new(
+        super::offset::PENDING,
+        "PENDING",
+        "request lines as seen now, bit n = source n (before enable)",
+        &[REQ],
+    );
+}
+
+/// `IN_SERVICE` (+3): sources being served.
+pub mod in_service {
+    use crate::regs::{Access, Field, Register};
+    pub const ISR: Field = Field::new("ISR", 0, 8, Access::R, "1 = in service");
+    pub const REG: Register = Register::new(
+        super::offset::IN_SERVICE,
+        "IN_SERVICE",
+        "sources acknowledged and not yet ended by RETI",
+        &[ISR],
+    );
+}
+
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "intc",
     title: "IM 2 interrupt controller (daisy chain, 8 sources)",
-    registers: &[
-        Register {
-            offset: offset::VECTOR,
-            name: "VECTOR",
-            doc: "vector base; the acknowledged vector is VBASE<<4 | source<<1",
-            fields: &[
-                Field::new("VBASE", 4, 4, Access::RW, "high nibble of every vector"),
-                Field::new("SRC", 1, 3, Access::R, "source of the last acknowledge"),
-            ],
-        },
-        Register {
-            offset: offset::ENABLE,
-            name: "ENABLE",
-            doc: "per-source enable, bit n = source n (0 = highest priority)",
-            fields: &[Field::new("EN", 0, 8, Access::RW, "1 = source may interrupt")],
-        },
-        Register {
-            offset: offset::PENDING,
-            name: "PENDING",
-            doc: "request lines as seen now, bit n = source n (before enable)",
-            fields: &[Field::new("REQ", 0, 8, Access::R, "1 = source requests")],
-        },
-        Register {
-            offset: offset::IN_SERVICE,
-            name: "IN_SERVICE",
-            doc: "sources acknowledged and not yet ended by RETI",
-            fields: &[Field::new("ISR", 0, 8, Access::R, "1 = in service")],
-        },
-    ],
+    registers: &[vector::REG, enable::REG, pending::REG, in_service::REG],
 };
 
 /// The daisy chain.
@@ -127,7 +148,8 @@ impl InterruptController {
         match self.pending_source() {
             Some(s) => {
                 self.in_service |= 1 << s;
-                self.vector_reg = (self.vector_reg & 0xF0) | ((s as u8) << 1);
+                let base = self.vector_reg & vector::VBASE.mask();
+                self.vector_reg = vector::SRC.put(base, s as u8);
                 self.vector_reg
             }
             None => 0xFF,
@@ -159,14 +181,12 @@ impl InterruptController {
 
     /// Port write.
     pub fn write(&mut self, offset: u8, value: u8, _now_t: u64) {
-        if let Some(r) = REGISTERS.register(offset) {
-            match offset {
-                offset::VECTOR => self.vector_reg = r.apply_write(self.vector_reg, value),
-                offset::ENABLE => {
-                    self.enable = r.apply_write(self.enable, value) & self.source_mask()
-                }
-                _ => {}
+        match offset {
+            offset::VECTOR => self.vector_reg = vector::REG.apply_write(self.vector_reg, value),
+            offset::ENABLE => {
+                self.enable = enable::REG.apply_write(self.enable, value) & self.source_mask()
             }
+            _ => {}
         }
     }
 }

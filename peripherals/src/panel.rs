@@ -3,26 +3,28 @@
 //! the inverting 74HC240 variant), a 74HC374 latch drives the LEDs.
 
 use crate::device::Device;
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::RegisterBlock;
+
+/// `SWITCHES` (+0): the mode-select switches.
+pub mod switches {
+    use crate::regs::{Access, Field, Register};
+    pub const MODE: Field = Field::new("MODE", 0, 4, Access::R, "switch 3..0");
+    pub const REG: Register =
+        Register::new(0, "SWITCHES", "mode-select switches (1 = closed)", &[MODE]);
+}
+
+/// `LEDS` (+1): the LED latch.
+pub mod leds {
+    use crate::regs::{Access, Field, Register};
+    pub const LED: Field = Field::new("LED", 0, 4, Access::RW, "LED 3..0");
+    pub const REG: Register = Register::new(1, "LEDS", "LED latch (1 = lit)", &[LED]);
+}
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "panel",
     title: "Mode switches and LEDs",
-    registers: &[
-        Register {
-            offset: 0,
-            name: "SWITCHES",
-            doc: "mode-select switches (1 = closed)",
-            fields: &[Field::new("MODE", 0, 4, Access::R, "switch 3..0")],
-        },
-        Register {
-            offset: 1,
-            name: "LEDS",
-            doc: "LED latch (1 = lit)",
-            fields: &[Field::new("LED", 0, 4, Access::RW, "LED 3..0")],
-        },
-    ],
+    registers: &[switches::REG, leds::REG],
 };
 
 /// Switches and LEDs.
@@ -33,16 +35,16 @@ pub struct Panel {
 }
 
 impl Panel {
-    pub const SWITCHES: u8 = 0;
-    pub const LEDS: u8 = 1;
+    pub const SWITCHES: u8 = switches::REG.offset;
+    pub const LEDS: u8 = leds::REG.offset;
 
     pub fn new(switches: u8) -> Self {
-        Panel { switches: switches & 0x0F, leds: 0 }
+        Panel { switches: switches::MODE.put(0, switches), leds: 0 }
     }
 
     /// Physical input: the switch positions (low 4 bits).
     pub fn set_switches(&mut self, switches: u8) {
-        self.switches = switches & 0x0F;
+        self.switches = self::switches::MODE.put(0, switches);
     }
 
     /// Physical output: the lit LEDs (low 4 bits).
@@ -64,7 +66,7 @@ impl Device for Panel {
     }
     fn write(&mut self, offset: u8, value: u8, _now_t: u64) {
         if offset == Self::LEDS {
-            self.leds = REGISTERS.registers[1].apply_write(self.leds, value);
+            self.leds = leds::REG.apply_write(self.leds, value);
         }
     }
     fn advance_to(&mut self, _now_t: u64) {}

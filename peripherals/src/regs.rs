@@ -1,6 +1,11 @@
 //! Declarative port registers: each device lists its registers and their bit fields as data.
-//! The same tables drive the write masks ([`Register::apply_write`]), the validation test and
-//! the register sections of `docs/hardware.md` ([`RegisterBlock::markdown`]).
+//! The tables are the typed API: each device exports its registers and fields as public
+//! constants (e.g. [`crate::sonar::ctrl::START`]), the device code reads and writes its
+//! register bits through them ([`Field::get`], [`Field::put`], [`Register::apply_write`], with
+//! the access masks computed once, at compile time, by [`Register::new`]), the board decodes
+//! ports and wires interrupts from [`crate::portmap`], and the same tables print the register
+//! sections of `docs/hardware.md` ([`RegisterBlock::markdown`]) and the firmware's
+//! `asm-learner/include/hw.inc`.
 
 use std::fmt::Write as _;
 
@@ -28,6 +33,13 @@ impl Access {
     }
 }
 
+/// A named value of a field (e.g. the sonar's `SET` = 1, `LEFT`), unshifted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldValue {
+    pub name: &'static str,
+    pub value: u8,
+}
+
 /// One bit field of a register: bits `lsb ..= lsb + width - 1`.
 #[derive(Clone, Copy, Debug)]
 pub struct Field {
@@ -36,6 +48,8 @@ pub struct Field {
     pub width: u8,
     pub access: Access,
     pub doc: &'static str,
+    /// Named values the field takes (firmware constants; may be empty).
+    pub values: &'static [FieldValue],
 }
 
 impl Field {
@@ -47,7 +61,12 @@ impl Field {
         access: Access,
         doc: &'static str,
     ) -> Field {
-        Field { name, lsb, width, access, doc }
+        Field { name, lsb, width, access, doc, values: &[] }
+    }
+
+    /// The same field with named values.
+    pub const fn with_values(self, values: &'static [FieldValue]) -> Field {
+        Field { values, ..self }
     }
 
     /// The field's bits within the byte.
@@ -66,33 +85,66 @@ impl Field {
     }
 }
 
-/// One port register at `offset` from the device's base port.
+/// One port register at `offset` from the device's base port. Built with [`Register::new`],
+/// which computes the access masks once (at compile time for the `const` tables).
 #[derive(Clone, Copy, Debug)]
 pub struct Register {
     pub offset: u8,
     pub name: &'static str,
     pub doc: &'static str,
     pub fields: &'static [Field],
+    /// Bits of the fields with each access kind, in the order R, W, RW, W1C.
+    masks: [u8; 4],
+}
+
+/// OR of the masks of `fields` with access `access` (a `const` loop: iterators are not const).
+const fn mask_of(fields: &[Field], access: Access) -> u8 {
+    let mut m = 0;
+    let mut i = 0;
+    while i < fields.len() {
+        if fields[i].access as u8 == access as u8 {
+            m |= fields[i].mask();
+        }
+        i += 1;
+    }
+    m
 }
 
 impl Register {
-    fn mask_of(&self, pick: impl Fn(Access) -> bool) -> u8 {
-        self.fields.iter().filter(|f| pick(f.access)).fold(0, |m, f| m | f.mask())
+    /// A register and its access masks.
+    pub const fn new(
+        offset: u8,
+        name: &'static str,
+        doc: &'static str,
+        fields: &'static [Field],
+    ) -> Register {
+        let masks = [
+            mask_of(fields, Access::R),
+            mask_of(fields, Access::W),
+            mask_of(fields, Access::RW),
+            mask_of(fields, Access::W1C),
+        ];
+        Register { offset, name, doc, fields, masks }
+    }
+
+    /// Bits of the fields with access `access`.
+    pub const fn mask(&self, access: Access) -> u8 {
+        self.masks[access as usize]
     }
 
     /// Bits that read back (R, RW, W1C).
-    pub fn readable_mask(&self) -> u8 {
-        self.mask_of(|a| a != Access::W)
+    pub const fn readable_mask(&self) -> u8 {
+        self.mask(Access::R) | self.mask(Access::RW) | self.mask(Access::W1C)
     }
 
     /// The stored value after the CPU writes `value` over `old`: RW bits take the new value,
     /// W1C bits clear where `value` has a 1, R bits keep `old`, W bits (actions) are not
     /// stored, unused bits stay 0.
-    pub fn apply_write(&self, old: u8, value: u8) -> u8 {
-        let rw = self.mask_of(|a| a == Access::RW);
-        let w1c = self.mask_of(|a| a == Access::W1C);
-        let r = self.mask_of(|a| a == Access::R);
-        (value & rw) | (old & w1c & !value) | (old & r)
+    #[inline]
+    pub const fn apply_write(&self, old: u8, value: u8) -> u8 {
+        (value & self.mask(Access::RW))
+            | (old & self.mask(Access::W1C) & !value)
+            | (old & self.mask(Access::R))
     }
 
     /// The field called `name`.
@@ -147,6 +199,16 @@ impl RegisterBlock {
                     ));
                 }
                 used |= f.mask();
+                for (k, v) in f.values.iter().enumerate() {
+                    if u16::from(v.value) >> f.width != 0
+                        || f.values[..k].iter().any(|o| o.name == v.name)
+                    {
+                        return Err(format!(
+                            "{}.{}.{}.{}: value too wide for the field, or named twice",
+                            self.device, r.name, f.name, v.name
+                        ));
+                    }
+                }
             }
         }
         Ok(())
@@ -197,17 +259,17 @@ impl RegisterBlock {
 mod tests {
     use super::*;
 
-    const REG: Register = Register {
-        offset: 0,
-        name: "T",
-        doc: "test",
-        fields: &[
+    const REG: Register = Register::new(
+        0,
+        "T",
+        "test",
+        &[
             Field::new("A", 7, 1, Access::RW, ""),
             Field::new("B", 4, 3, Access::W1C, ""),
             Field::new("C", 2, 2, Access::R, ""),
             Field::new("D", 0, 1, Access::W, ""),
         ],
-    };
+    );
 
     #[test]
     fn apply_write_follows_access_kinds() {
@@ -216,6 +278,11 @@ mod tests {
         let old = 0b1111_1100;
         assert_eq!(REG.apply_write(old, 0b0010_0011), 0b0101_1100);
         assert_eq!(REG.readable_mask(), 0b1111_1100);
+        // the masks by hand: R = C (bits 3..2), W = D (bit 0), RW = A (bit 7), W1C = B (6..4)
+        assert_eq!(
+            [Access::R, Access::W, Access::RW, Access::W1C].map(|a| REG.mask(a)),
+            [0b0000_1100, 0b0000_0001, 0b1000_0000, 0b0111_0000]
+        );
     }
 
     #[test]
@@ -231,16 +298,30 @@ mod tests {
         const BAD: RegisterBlock = RegisterBlock {
             device: "bad",
             title: "bad",
-            registers: &[Register {
-                offset: 0,
-                name: "X",
-                doc: "",
-                fields: &[
-                    Field::new("A", 0, 2, Access::RW, ""),
-                    Field::new("B", 1, 1, Access::RW, ""),
-                ],
-            }],
+            registers: &[Register::new(
+                0,
+                "X",
+                "",
+                &[Field::new("A", 0, 2, Access::RW, ""), Field::new("B", 1, 1, Access::RW, "")],
+            )],
         };
         assert!(BAD.validate().is_err());
+    }
+
+    #[test]
+    fn validate_catches_a_value_too_wide_for_its_field() {
+        const BAD: RegisterBlock = RegisterBlock {
+            device: "bad",
+            title: "bad",
+            registers: &[Register::new(
+                0,
+                "X",
+                "",
+                &[Field::new("A", 0, 2, Access::RW, "")
+                    .with_values(&[FieldValue { name: "FOUR", value: 4 }])],
+            )],
+        };
+        let err = BAD.validate().unwrap_err();
+        assert!(err.contains("bad.X.A.FOUR"), "{err}");
     }
 }

@@ -18,7 +18,7 @@
 //! A TC written while running is taken at the next reload, as on the CTC.
 
 use crate::device::Device;
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::{Register, RegisterBlock};
 
 /// Number of channels.
 pub const CHANNELS: usize = 4;
@@ -31,67 +31,88 @@ pub mod offset {
     pub const STATUS: u8 = 3;
 }
 
-const F_IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt on zero count");
-const F_COUNTER: Field = Field::new(
-    "COUNTER",
-    6,
-    1,
-    Access::RW,
-    "0 = timer (prescaled clock), 1 = count zero counts of channel n-1",
-);
-const F_P256: Field =
-    Field::new("P256", 5, 1, Access::RW, "timer prescaler: 0 = /16 (2 us), 1 = /256 (32 us)");
-const F_RUN: Field = Field::new(
-    "RUN",
-    0,
-    1,
-    Access::RW,
-    "1 = run; writing CTRL with RUN=1 (re)loads TC and restarts",
-);
-const F_ZC: Field = Field::new("ZC", 0, 1, Access::W1C, "zero count reached since last cleared");
-
-macro_rules! channel_regs {
-    ($base:expr, $n:literal) => {
-        [
-            Register {
-                offset: $base,
-                name: concat!("CTRL", $n),
-                doc: concat!("channel ", $n, " control"),
-                fields: &[F_IE, F_COUNTER, F_P256, F_RUN],
-            },
-            Register {
-                offset: $base + 1,
-                name: concat!("TC", $n),
-                doc: concat!("channel ", $n, " time constant, 0 = 256"),
-                fields: &[Field::new("TC", 0, 8, Access::RW, "reload value")],
-            },
-            Register {
-                offset: $base + 2,
-                name: concat!("COUNT", $n),
-                doc: concat!("channel ", $n, " down-counter now (256 reads 0)"),
-                fields: &[Field::new("COUNT", 0, 8, Access::R, "counts left to zero")],
-            },
-            Register {
-                offset: $base + 3,
-                name: concat!("STATUS", $n),
-                doc: concat!("channel ", $n, " status"),
-                fields: &[F_ZC],
-            },
-        ]
-    };
+/// `CTRLn` (+4n): channel n's mode, prescaler, run and interrupt enable.
+pub mod ctrl {
+    use crate::regs::{Access, Field, Register};
+    pub const IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt on zero count");
+    pub const COUNTER: Field = Field::new(
+        "COUNTER",
+        6,
+        1,
+        Access::RW,
+        "0 = timer (prescaled clock), 1 = count zero counts of channel n-1",
+    );
+    pub const P256: Field =
+        Field::new("P256", 5, 1, Access::RW, "timer prescaler: 0 = /16 (2 us), 1 = /256 (32 us)");
+    pub const RUN: Field = Field::new(
+        "RUN",
+        0,
+        1,
+        Access::RW,
+        "1 = run; writing CTRL with RUN=1 (re)loads TC and restarts",
+    );
+    const FIELDS: &[Field] = &[IE, COUNTER, P256, RUN];
+    /// One per channel.
+    pub const REG: [Register; super::CHANNELS] = [
+        Register::new(0, "CTRL0", "channel 0 control", FIELDS),
+        Register::new(4, "CTRL1", "channel 1 control", FIELDS),
+        Register::new(8, "CTRL2", "channel 2 control", FIELDS),
+        Register::new(12, "CTRL3", "channel 3 control", FIELDS),
+    ];
 }
 
-const fn concat4(
-    a: [Register; 4],
-    b: [Register; 4],
-    c: [Register; 4],
-    d: [Register; 4],
-) -> [Register; 16] {
-    [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], c[0], c[1], c[2], c[3], d[0], d[1], d[2], d[3]]
+/// `TCn` (+4n+1): channel n's time constant.
+pub mod tc {
+    use crate::regs::{Access, Field, Register};
+    pub const TC: Field = Field::new("TC", 0, 8, Access::RW, "reload value");
+    /// One per channel.
+    pub const REG: [Register; super::CHANNELS] = [
+        Register::new(1, "TC0", "channel 0 time constant, 0 = 256", &[TC]),
+        Register::new(5, "TC1", "channel 1 time constant, 0 = 256", &[TC]),
+        Register::new(9, "TC2", "channel 2 time constant, 0 = 256", &[TC]),
+        Register::new(13, "TC3", "channel 3 time constant, 0 = 256", &[TC]),
+    ];
 }
 
-static TIMER_REGS: [Register; 16] =
-    concat4(channel_regs!(0, 0), channel_regs!(4, 1), channel_regs!(8, 2), channel_regs!(12, 3));
+/// `COUNTn` (+4n+2): channel n's down-counter.
+pub mod count {
+    use crate::regs::{Access, Field, Register};
+    pub const COUNT: Field = Field::new("COUNT", 0, 8, Access::R, "counts left to zero");
+    /// One per channel.
+    pub const REG: [Register; super::CHANNELS] = [
+        Register::new(2, "COUNT0", "channel 0 down-counter now (256 reads 0)", &[COUNT]),
+        Register::new(6, "COUNT1", "channel 1 down-counter now (256 reads 0)", &[COUNT]),
+        Register::new(10, "COUNT2", "channel 2 down-counter now (256 reads 0)", &[COUNT]),
+        Register::new(14, "COUNT3", "channel 3 down-counter now (256 reads 0)", &[COUNT]),
+    ];
+}
+
+/// `STATUSn` (+4n+3): channel n's zero-count flag.
+pub mod status {
+    use crate::regs::{Access, Field, Register};
+    pub const ZC: Field =
+        Field::new("ZC", 0, 1, Access::W1C, "zero count reached since last cleared");
+    /// One per channel.
+    pub const REG: [Register; super::CHANNELS] = [
+        Register::new(3, "STATUS0", "channel 0 status", &[ZC]),
+        Register::new(7, "STATUS1", "channel 1 status", &[ZC]),
+        Register::new(11, "STATUS2", "channel 2 status", &[ZC]),
+        Register::new(15, "STATUS3", "channel 3 status", &[ZC]),
+    ];
+}
+
+static TIMER_REGS: [Register; 4 * CHANNELS] = {
+    let mut regs = [ctrl::REG[0]; 4 * CHANNELS];
+    let mut ch = 0;
+    while ch < CHANNELS {
+        regs[4 * ch] = ctrl::REG[ch];
+        regs[4 * ch + 1] = tc::REG[ch];
+        regs[4 * ch + 2] = count::REG[ch];
+        regs[4 * ch + 3] = status::REG[ch];
+        ch += 1;
+    }
+    regs
+};
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
@@ -122,7 +143,7 @@ impl Channel {
         }
     }
     fn prescale(&self) -> u64 {
-        if F_P256.get(self.ctrl) == 1 {
+        if ctrl::P256.get(self.ctrl) == 1 {
             256
         } else {
             16
@@ -132,7 +153,7 @@ impl Channel {
         self.prescale() * self.tc_value()
     }
     fn counter_mode(&self) -> bool {
-        F_COUNTER.get(self.ctrl) == 1
+        ctrl::COUNTER.get(self.ctrl) == 1
     }
 }
 
@@ -156,7 +177,7 @@ impl Timer {
     /// Interrupt line of one channel (IE and ZC), for boards that give each channel its own
     /// place in the daisy chain, as the CTC does.
     pub fn channel_irq(&self, ch: usize) -> bool {
-        self.ch.get(ch).is_some_and(|c| c.zc_flag && F_IE.get(c.ctrl) == 1)
+        self.ch.get(ch).is_some_and(|c| c.zc_flag && ctrl::IE.get(c.ctrl) == 1)
     }
 
     /// Deliver `pulses` input pulses to channel `ch` (only counts in counter mode), then cascade.
@@ -240,18 +261,20 @@ impl Device for Timer {
         self.advance_to(now_t);
         let now_t = self.now_t;
         let (ch, reg) = ((offset / 4) as usize, offset % 4);
-        let Some(r) = REGISTERS.register(offset) else { return };
+        if ch >= CHANNELS {
+            return;
+        }
         match reg {
             offset::CTRL => {
-                self.ch[ch].ctrl = r.apply_write(self.ch[ch].ctrl, value);
-                if F_RUN.get(value) == 1 {
+                self.ch[ch].ctrl = ctrl::REG[ch].apply_write(self.ch[ch].ctrl, value);
+                if ctrl::RUN.get(value) == 1 {
                     self.start(ch, now_t);
                 } else {
                     self.ch[ch].running = false;
                 }
             }
             offset::TC => self.ch[ch].tc = value,
-            offset::STATUS if F_ZC.get(value) == 1 => self.ch[ch].zc_flag = false,
+            offset::STATUS if status::ZC.get(value) == 1 => self.ch[ch].zc_flag = false,
             _ => {}
         }
     }
@@ -277,13 +300,18 @@ impl Device for Timer {
 
     fn next_event_t(&self) -> Option<u64> {
         (0..CHANNELS)
-            .filter(|&ch| F_IE.get(self.ch[ch].ctrl) == 1 && !self.ch[ch].zc_flag)
+            .filter(|&ch| ctrl::IE.get(self.ch[ch].ctrl) == 1 && !self.ch[ch].zc_flag)
             .filter_map(|ch| self.nth_zc_t(ch, 1))
             .min()
     }
 
     fn irq(&self) -> bool {
         (0..CHANNELS).any(|ch| self.channel_irq(ch))
+    }
+
+    /// Channel `line`'s zero-count interrupt.
+    fn irq_line(&self, line: u8) -> bool {
+        self.channel_irq(line as usize)
     }
 }
 

@@ -24,10 +24,72 @@ use robo80_peripherals::intc::InterruptController;
 use robo80_peripherals::ir::IrModem;
 use robo80_peripherals::motor::driver::MotorDriver;
 use robo80_peripherals::panel::Panel;
-use robo80_peripherals::portmap::LEARNER_IRQS;
-use robo80_peripherals::sonar::{FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::portmap::{self, DeviceId, IRQ_DEVICES, LEARNER_IRQS};
+use robo80_peripherals::sonar::{self as sonar_regs, FrontEnd, Sonar, SonarSet};
 use robo80_peripherals::timer::Timer;
 use robo80_peripherals::Device;
+
+/// `$body` with `$d` bound to the field of `$hw` that device `$id` is (`mut $hw` for a
+/// mutable borrow): the one place that joins the port map's [`DeviceId`]s to the board's
+/// parts.
+macro_rules! with_device {
+    (mut $hw:expr, $id:expr, $d:ident => $body:expr) => {
+        match $id {
+            DeviceId::Intc => {
+                let $d = &mut $hw.intc;
+                $body
+            }
+            DeviceId::Timer => {
+                let $d = &mut $hw.timer;
+                $body
+            }
+            DeviceId::Sonar => {
+                let $d = &mut $hw.sonar;
+                $body
+            }
+            DeviceId::Motor => {
+                let $d = &mut $hw.motors;
+                $body
+            }
+            DeviceId::Ir => {
+                let $d = &mut $hw.ir;
+                $body
+            }
+            DeviceId::Panel => {
+                let $d = &mut $hw.panel;
+                $body
+            }
+        }
+    };
+    ($hw:expr, $id:expr, $d:ident => $body:expr) => {
+        match $id {
+            DeviceId::Intc => {
+                let $d = &$hw.intc;
+                $body
+            }
+            DeviceId::Timer => {
+                let $d = &$hw.timer;
+                $body
+            }
+            DeviceId::Sonar => {
+                let $d = &$hw.sonar;
+                $body
+            }
+            DeviceId::Motor => {
+                let $d = &$hw.motors;
+                $body
+            }
+            DeviceId::Ir => {
+                let $d = &$hw.ir;
+                $body
+            }
+            DeviceId::Panel => {
+                let $d = &$hw.panel;
+                $body
+            }
+        }
+    };
+}
 
 /// How a learning robot is built and set.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,37 +208,54 @@ impl LearnerHardware {
         &self.ram
     }
 
-    /// Brings every device that can interrupt to `t` and copies their request lines into the
-    /// daisy chain. (The motors and the panel cannot interrupt: they catch up when touched.)
+    /// The device `id` selects.
+    #[inline(always)]
+    pub fn device(&self, id: DeviceId) -> &dyn Device {
+        with_device!(self, id, d => d)
+    }
+
+    /// The device `id` selects, to read, write or advance.
+    #[inline(always)]
+    pub fn device_mut(&mut self, id: DeviceId) -> &mut dyn Device {
+        with_device!(mut self, id, d => d)
+    }
+
+    /// Reads `offsets` of device `id` at `t` from a copy of it: a read that clears a flag
+    /// clears it in the copy only (a debugger's peek).
+    pub fn peek_registers(&self, id: DeviceId, offsets: &[u8], t: u64) -> Vec<u8> {
+        fn read_all(mut d: impl Device, offsets: &[u8], t: u64) -> Vec<u8> {
+            offsets.iter().map(|&o| d.read(o, t)).collect()
+        }
+        with_device!(self, id, d => read_all(d.clone(), offsets, t))
+    }
+
+    /// Brings every device that can interrupt ([`IRQ_DEVICES`]) to `t` and copies their
+    /// request lines into the daisy chain. (The others catch up when touched.)
     fn sync_devices(&mut self, t: u64) {
-        self.ir.advance_to(t);
-        self.sonar.advance_to(t);
-        self.timer.advance_to(t);
+        for id in IRQ_DEVICES {
+            with_device!(mut self, id, d => d.advance_to(t));
+        }
         self.update_requests();
         self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
     }
 
-    /// Copies the devices' request lines (as of their own time) into the chain, in the order
-    /// of [`LEARNER_IRQS`] (checked by a test): IR, sonar, timer channels 0-3.
+    /// Copies the devices' request lines (as of their own time) into the chain, wired as
+    /// [`LEARNER_IRQS`] says: chain position `source` is line `line` of `device`.
     fn update_requests(&mut self) {
-        self.intc.set_request(SRC_IR, self.ir.irq());
-        self.intc.set_request(SRC_SONAR, self.sonar.irq());
-        for ch in 0..TIMER_SOURCES {
-            self.intc.set_request(SRC_TIMER0 + ch, self.timer.channel_irq(ch));
+        for q in &LEARNER_IRQS {
+            let level = with_device!(self, q.device, d => d.irq_line(q.line));
+            self.intc.set_request(q.source as usize, level);
         }
         self.int_level = self.intc.int_line();
     }
 
-    /// After a port access to `dev`: its request line and next event may have changed; the
-    /// others have not.
-    fn after_access(&mut self, dev: Dev) {
-        let next = match dev {
-            Dev::Ir => self.ir.next_event_t(),
-            Dev::Sonar => self.sonar.next_event_t(),
-            Dev::Timer => self.timer.next_event_t(),
-            Dev::Intc => None,
-            Dev::Motor | Dev::Panel => return,
-        };
+    /// After a port access to `dev`: its request lines and next event may have changed; the
+    /// others' have not. Devices that cannot change /INT are done.
+    fn after_access(&mut self, dev: DeviceId) {
+        if !dev.drives_int() {
+            return;
+        }
+        let next = with_device!(self, dev, d => d.next_event_t());
         self.update_requests();
         if let Some(e) = next {
             self.int_valid_until = self.int_valid_until.min(e);
@@ -195,10 +274,7 @@ impl LearnerHardware {
 
     /// The earliest T-state at which a device changes something the CPU can see.
     pub fn next_event_t(&self) -> Option<u64> {
-        [self.ir.next_event_t(), self.sonar.next_event_t(), self.timer.next_event_t()]
-            .into_iter()
-            .flatten()
-            .min()
+        IRQ_DEVICES.into_iter().filter_map(|id| with_device!(self, id, d => d.next_event_t())).min()
     }
 
     #[inline]
@@ -213,45 +289,35 @@ impl LearnerHardware {
         self.peek(addr)
     }
 
+    /// An `IN`: the port map decodes A7..A0 (A15..A8 are not decoded).
     fn port_read(&mut self, port: u16, t: u64) -> u8 {
-        let Some((dev, offset)) = decode(port) else {
+        let Some((dev, offset)) = portmap::decode(port as u8) else {
             return 0xFF;
         };
-        let v = match dev {
-            Dev::Intc => self.intc.read(offset, t),
-            Dev::Timer => self.timer.read(offset, t),
-            Dev::Sonar => self.sonar.read(offset, t),
-            Dev::Motor => self.motors.read(offset, t),
-            Dev::Ir => self.ir.read(offset, t),
-            Dev::Panel => self.panel.read(offset, t),
-        };
+        // Static dispatch (each arm calls its own type's `read`): this is every IN.
+        let v = with_device!(mut self, dev, d => Device::read(d, offset, t));
         self.after_access(dev);
         v
     }
 
+    /// An `OUT`. A ping's outcome is fixed by what the set hears from the moment it starts,
+    /// so a write that sets the sonar's `CTRL.START` first asks the world for that set's echo
+    /// profile at this T-state.
     fn port_write<S: Surroundings>(&mut self, env: &mut S, port: u16, value: u8, t: u64) {
-        let Some((dev, offset)) = decode(port) else {
+        let Some((dev, offset)) = portmap::decode(port as u8) else {
             return;
         };
-        match dev {
-            Dev::Intc => self.intc.write(offset, value, t),
-            Dev::Timer => self.timer.write(offset, value, t),
-            Dev::Sonar => {
-                // A ping's outcome is fixed by what the set hears from the moment it starts:
-                // ask the world for the echo profile at this T-state, before the START lands.
-                if offset == Sonar::CTRL && value & SONAR_START != 0 {
-                    if let Some(set) = SonarSet::from_index(value & 0x03) {
-                        let profile = env.echo_profile(set, Tstates(t));
-                        // An invalid profile from the world keeps the old one.
-                        let _ = self.sonar.set_echo_profile(set, profile);
-                    }
-                }
-                self.sonar.write(offset, value, t)
+        if dev == DeviceId::Sonar
+            && offset == sonar_regs::ctrl::REG.offset
+            && sonar_regs::ctrl::START.get(value) == 1
+        {
+            if let Some(set) = SonarSet::from_index(sonar_regs::ctrl::SET.get(value)) {
+                let profile = env.echo_profile(set, Tstates(t));
+                // An invalid profile from the world keeps the old one.
+                let _ = self.sonar.set_echo_profile(set, profile);
             }
-            Dev::Motor => self.motors.write(offset, value, t),
-            Dev::Ir => self.ir.write(offset, value, t),
-            Dev::Panel => self.panel.write(offset, value, t),
         }
+        with_device!(mut self, dev, d => Device::write(d, offset, value, t));
         self.after_access(dev);
     }
 }
@@ -268,48 +334,6 @@ fn power_on_ram(seed: u64) -> Box<[u8]> {
         .fill_bytes(&mut ram);
     ram
 }
-
-/// The devices behind the port decoder, one per 16-port block (A6..A4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Dev {
-    Intc,
-    Timer,
-    Sonar,
-    Motor,
-    Ir,
-    Panel,
-}
-
-/// Blocks 0..7 of ports 00h-7Fh, in the order of [`portmap::LEARNER_PORTS`] (checked by a test).
-const BLOCKS: [Option<Dev>; 8] = [
-    Some(Dev::Intc),
-    Some(Dev::Timer),
-    Some(Dev::Sonar),
-    Some(Dev::Motor),
-    Some(Dev::Ir),
-    Some(Dev::Panel),
-    None,
-    None,
-];
-
-/// The 74HC138 decode: A7 = 0 enables it, A6..A4 pick the block, A3..A0 the register.
-#[inline(always)]
-fn decode(port: u16) -> Option<(Dev, u8)> {
-    let p = port as u8;
-    if p & 0x80 != 0 {
-        return None;
-    }
-    BLOCKS[(p >> 4) as usize].map(|d| (d, p & 0x0F))
-}
-
-/// Positions in the daisy chain ([`LEARNER_IRQS`]).
-const SRC_IR: usize = 0;
-const SRC_SONAR: usize = 1;
-const SRC_TIMER0: usize = 2;
-const TIMER_SOURCES: usize = 4;
-
-/// CTRL.START of the sonar controller.
-const SONAR_START: u8 = 0x04;
 
 impl<S: Surroundings> Bus for LearnerBus<'_, S> {
     #[inline]
@@ -522,29 +546,12 @@ impl super::Board for LearningRobot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use robo80_peripherals::portmap::{decode_port, LEARNER_PORTS};
 
     #[test]
-    fn the_fast_decoder_agrees_with_the_port_map_table() {
-        for port in 0..=0xFFu16 {
-            let fast = decode(port).map(|(d, o)| (format!("{d:?}").to_lowercase(), o));
-            let table = decode_port(port as u8).map(|(b, o)| (b.device.to_string(), o));
-            assert_eq!(fast, table, "port {port:#04x}");
+    fn every_device_id_selects_the_device_with_its_register_table() {
+        let hw = LearnerHardware::new(&[], &LearnerConfig::default()).unwrap();
+        for id in DeviceId::ALL {
+            assert_eq!(hw.device(id).registers().device, id.name());
         }
-        assert_eq!(LEARNER_PORTS.len(), BLOCKS.iter().flatten().count());
-    }
-
-    #[test]
-    fn the_chain_positions_agree_with_the_interrupt_table() {
-        let pos = |dev: &str, line: &str| {
-            LEARNER_IRQS.iter().find(|q| q.device == dev && q.line.contains(line)).unwrap().source
-                as usize
-        };
-        assert_eq!(pos("ir", "irq"), SRC_IR);
-        assert_eq!(pos("sonar", "irq"), SRC_SONAR);
-        for ch in 0..TIMER_SOURCES {
-            assert_eq!(pos("timer", &format!("channel_irq({ch})")), SRC_TIMER0 + ch);
-        }
-        assert_eq!(LEARNER_IRQS.len(), 2 + TIMER_SOURCES);
     }
 }

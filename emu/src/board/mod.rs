@@ -9,6 +9,7 @@
 //! boards.
 
 pub mod dwarf;
+pub mod hw_inc;
 pub mod learner;
 pub mod memory;
 

@@ -18,8 +18,7 @@ use crate::scenario::{RobotKind, Scenario};
 use crate::sim::{Machine, Sim, SimOptions};
 use crate::time::Tstates;
 use crate::z80::Z80;
-use robo80_peripherals::portmap::LEARNER_PORTS;
-use robo80_peripherals::Device;
+use robo80_peripherals::portmap::{DeviceId, LEARNER_PORTS};
 use std::fmt::Write as _;
 
 /// Read, write or either.
@@ -502,50 +501,24 @@ impl Debugger {
         let (cpu, hw) = self.machine();
         let t = cpu.t.0;
         if let Some(d) = only {
-            if !LEARNER_PORTS.iter().any(|b| b.device == d) {
-                let names: Vec<&str> = LEARNER_PORTS.iter().map(|b| b.device).collect();
+            if DeviceId::from_name(d).is_none() {
+                let names: Vec<&str> = LEARNER_PORTS.iter().map(|b| b.device.name()).collect();
                 return Err(format!("no device `{d}`; devices: {}", names.join(", ")));
             }
         }
         let mut s = String::new();
-        for block in LEARNER_PORTS.iter().filter(|b| only.is_none_or(|d| d == b.device)) {
-            // Reads go to a clone: a read that clears a flag clears it there only.
-            let mut read: Box<dyn FnMut(u8) -> u8> = match block.device {
-                "intc" => {
-                    let mut d = hw.intc.clone();
-                    Box::new(move |o| d.read(o, t))
-                }
-                "timer" => {
-                    let mut d = hw.timer.clone();
-                    Box::new(move |o| d.read(o, t))
-                }
-                "sonar" => {
-                    let mut d = hw.sonar.clone();
-                    Box::new(move |o| d.read(o, t))
-                }
-                "motor" => {
-                    let mut d = hw.motors.clone();
-                    Box::new(move |o| d.read(o, t))
-                }
-                "ir" => {
-                    let mut d = hw.ir.clone();
-                    Box::new(move |o| d.read(o, t))
-                }
-                "panel" => {
-                    let mut d = hw.panel.clone();
-                    Box::new(move |o| d.read(o, t))
-                }
-                _ => continue,
-            };
-            for reg in block.registers.registers {
-                let v = read(reg.offset);
+        for block in LEARNER_PORTS.iter().filter(|b| only.is_none_or(|d| d == b.device.name())) {
+            // Reads go to a copy: a read that clears a flag clears it there only.
+            let offsets: Vec<u8> = block.registers.registers.iter().map(|r| r.offset).collect();
+            let values = hw.peek_registers(block.device, &offsets, t);
+            for (reg, &v) in block.registers.registers.iter().zip(&values) {
                 let fields: Vec<String> =
                     reg.fields.iter().map(|f| format!("{}={}", f.name, f.get(v))).collect();
                 let _ = writeln!(
                     s,
                     "{:02X}h {:<18} {v:02X}h  {}",
                     block.base + reg.offset,
-                    format!("{}.{}", block.device, reg.name),
+                    format!("{}.{}", block.device.name(), reg.name),
                     fields.join(" ")
                 );
             }

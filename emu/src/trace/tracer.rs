@@ -146,7 +146,7 @@ impl<'a, W: Write> Tracer<'a, W> {
 pub fn port_name(port: u8) -> Option<String> {
     let (block, offset) = robo80_peripherals::portmap::decode_port(port)?;
     let reg = block.registers.register(offset)?;
-    Some(format!("{}.{}", block.device, reg.name))
+    Some(format!("{}.{}", block.device.name(), reg.name))
 }
 
 /// The instruction line for `regs` (before it ran) at `t` with the bytes at PC.

@@ -21,7 +21,7 @@
 //! a DAC from CHANNEL.RX_CH.
 
 use crate::device::Device;
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::RegisterBlock;
 use std::collections::VecDeque;
 
 /// The five carrier channels, Hz (GUIDE: five robots at 220/265/310/355/400 kHz).
@@ -50,69 +50,90 @@ pub struct IrBit {
     pub bit: bool,
 }
 
-const F_DATA: Field = Field::new(
-    "DATA",
-    0,
-    8,
-    Access::RW,
-    "read: received byte (clears RX_FULL); write: byte to send",
-);
-const F_CARRIER: Field =
-    Field::new("CARRIER", 5, 1, Access::R, "carrier on the tuned channel (within 1.5 bit times)");
-const F_TX_IDLE: Field =
-    Field::new("TX_IDLE", 4, 1, Access::R, "shift register empty, transmitter silent");
-const F_TX_EMPTY: Field =
-    Field::new("TX_EMPTY", 3, 1, Access::R, "transmit holding register may be written");
-const F_FRAMING: Field =
-    Field::new("FRAMING", 2, 1, Access::W1C, "a byte arrived with a 0 stop bit");
-const F_OVERRUN: Field = Field::new(
-    "OVERRUN",
-    1,
-    1,
-    Access::W1C,
-    "a byte arrived while RX_FULL: the unread byte was overwritten",
-);
-const F_RX_FULL: Field = Field::new("RX_FULL", 0, 1, Access::R, "a received byte waits in DATA");
-const F_ERR_IE: Field = Field::new("ERR_IE", 2, 1, Access::RW, "interrupt on OVERRUN or FRAMING");
-const F_TX_IE: Field = Field::new("TX_IE", 1, 1, Access::RW, "interrupt while TX_EMPTY");
-const F_RX_IE: Field = Field::new("RX_IE", 0, 1, Access::RW, "interrupt while RX_FULL");
-const F_TX_EN: Field = Field::new("TX_EN", 7, 1, Access::RW, "transmitter carrier on");
-const F_TX_CH: Field = Field::new(
-    "TX_CH",
-    4,
-    3,
-    Access::RW,
-    "transmit carrier 0..4 (220/265/310/355/400 kHz); 5..7 = off",
-);
-const F_RX_CH: Field =
-    Field::new("RX_CH", 0, 3, Access::RW, "receiver tuning 0..4; 5..7 = tuned to nothing");
+/// `DATA` (+0): receive / transmit data.
+pub mod data {
+    use crate::regs::{Access, Field, Register};
+    pub const DATA: Field = Field::new(
+        "DATA",
+        0,
+        8,
+        Access::RW,
+        "read: received byte (clears RX_FULL); write: byte to send",
+    );
+    pub const REG: Register = Register::new(0, "DATA", "receive / transmit data", &[DATA]);
+}
+
+/// `STATUS` (+1): UART and modem status.
+pub mod status {
+    use crate::regs::{Access, Field, Register};
+    pub const CARRIER: Field = Field::new(
+        "CARRIER",
+        5,
+        1,
+        Access::R,
+        "carrier on the tuned channel (within 1.5 bit times)",
+    );
+    pub const TX_IDLE: Field =
+        Field::new("TX_IDLE", 4, 1, Access::R, "shift register empty, transmitter silent");
+    pub const TX_EMPTY: Field =
+        Field::new("TX_EMPTY", 3, 1, Access::R, "transmit holding register may be written");
+    pub const FRAMING: Field =
+        Field::new("FRAMING", 2, 1, Access::W1C, "a byte arrived with a 0 stop bit");
+    pub const OVERRUN: Field = Field::new(
+        "OVERRUN",
+        1,
+        1,
+        Access::W1C,
+        "a byte arrived while RX_FULL: the unread byte was overwritten",
+    );
+    pub const RX_FULL: Field =
+        Field::new("RX_FULL", 0, 1, Access::R, "a received byte waits in DATA");
+    pub const REG: Register = Register::new(
+        1,
+        "STATUS",
+        "UART and modem status",
+        &[CARRIER, TX_IDLE, TX_EMPTY, FRAMING, OVERRUN, RX_FULL],
+    );
+}
+
+/// `CTRL` (+2): interrupt enables.
+pub mod ctrl {
+    use crate::regs::{Access, Field, Register};
+    pub const ERR_IE: Field =
+        Field::new("ERR_IE", 2, 1, Access::RW, "interrupt on OVERRUN or FRAMING");
+    pub const TX_IE: Field = Field::new("TX_IE", 1, 1, Access::RW, "interrupt while TX_EMPTY");
+    pub const RX_IE: Field = Field::new("RX_IE", 0, 1, Access::RW, "interrupt while RX_FULL");
+    pub const REG: Register =
+        Register::new(2, "CTRL", "interrupt enables", &[ERR_IE, TX_IE, RX_IE]);
+}
+
+/// `CHANNEL` (+3): carrier selection.
+pub mod channel {
+    use crate::regs::{Access, Field, Register};
+    pub const TX_EN: Field = Field::new("TX_EN", 7, 1, Access::RW, "transmitter carrier on");
+    pub const TX_CH: Field = Field::new(
+        "TX_CH",
+        4,
+        3,
+        Access::RW,
+        "transmit carrier 0..4 (220/265/310/355/400 kHz); 5..7 = off",
+    );
+    pub const RX_CH: Field =
+        Field::new("RX_CH", 0, 3, Access::RW, "receiver tuning 0..4; 5..7 = tuned to nothing");
+    pub const REG: Register =
+        Register::new(3, "CHANNEL", "carrier selection", &[TX_EN, TX_CH, RX_CH]);
+}
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "ir",
     title: "IR modem and UART, 8N1 at 1200 baud",
-    registers: &[
-        Register { offset: 0, name: "DATA", doc: "receive / transmit data", fields: &[F_DATA] },
-        Register {
-            offset: 1,
-            name: "STATUS",
-            doc: "UART and modem status",
-            fields: &[F_CARRIER, F_TX_IDLE, F_TX_EMPTY, F_FRAMING, F_OVERRUN, F_RX_FULL],
-        },
-        Register {
-            offset: 2,
-            name: "CTRL",
-            doc: "interrupt enables",
-            fields: &[F_ERR_IE, F_TX_IE, F_RX_IE],
-        },
-        Register {
-            offset: 3,
-            name: "CHANNEL",
-            doc: "carrier selection",
-            fields: &[F_TX_EN, F_TX_CH, F_RX_CH],
-        },
-    ],
+    registers: &[data::REG, status::REG, ctrl::REG, channel::REG],
 };
+
+use channel::{RX_CH, TX_CH, TX_EN};
+use ctrl::{ERR_IE, RX_IE, TX_IE};
+use status::{CARRIER, FRAMING, OVERRUN, RX_FULL, TX_EMPTY, TX_IDLE};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 enum Rx {
@@ -160,10 +181,10 @@ const MARK_DEADLINE: u64 = BIT_THIRDS * 3 / 4;
 const RX_LOG_MAX: usize = 256;
 
 impl IrModem {
-    pub const DATA: u8 = 0;
-    pub const STATUS: u8 = 1;
-    pub const CTRL: u8 = 2;
-    pub const CHANNEL: u8 = 3;
+    pub const DATA: u8 = data::REG.offset;
+    pub const STATUS: u8 = status::REG.offset;
+    pub const CTRL: u8 = ctrl::REG.offset;
+    pub const CHANNEL: u8 = channel::REG.offset;
 
     /// A modem transmitting and listening on `channel`, carrier on.
     pub fn new(channel: u8) -> Self {
@@ -171,7 +192,7 @@ impl IrModem {
         IrModem {
             now_t: 0,
             ctrl: 0,
-            channel: F_TX_EN.put(F_TX_CH.put(F_RX_CH.put(0, ch), ch), 1),
+            channel: TX_EN.put(TX_CH.put(RX_CH.put(0, ch), ch), 1),
             status: 0,
             rx_data: 0,
             tx_holding: None,
@@ -206,13 +227,13 @@ impl IrModem {
     }
 
     fn tuned(&self) -> Option<u8> {
-        let ch = F_RX_CH.get(self.channel);
+        let ch = RX_CH.get(self.channel);
         (ch < 5).then_some(ch)
     }
 
     fn start_frame(&mut self, start_thirds: u64, byte: u8) {
-        let ch = F_TX_CH.get(self.channel);
-        if F_TX_EN.get(self.channel) == 1 && ch < 5 {
+        let ch = TX_CH.get(self.channel);
+        if TX_EN.get(self.channel) == 1 && ch < 5 {
             let bits = std::iter::once(false)
                 .chain((0..8).map(|i| byte >> i & 1 == 1))
                 .chain(std::iter::once(true));
@@ -235,14 +256,14 @@ impl IrModem {
                     let shift = shift | ((bit as u8) << (next - 1));
                     self.rx = Rx::Frame { t0_thirds, next: next + 1, shift };
                 } else {
-                    let overrun = F_RX_FULL.get(self.status) == 1;
+                    let overrun = RX_FULL.get(self.status) == 1;
                     self.rx_data = shift;
-                    self.status = F_RX_FULL.put(self.status, 1);
+                    self.status = RX_FULL.put(self.status, 1);
                     if overrun {
-                        self.status = F_OVERRUN.put(self.status, 1);
+                        self.status = OVERRUN.put(self.status, 1);
                     }
                     if !bit {
-                        self.status = F_FRAMING.put(self.status, 1);
+                        self.status = FRAMING.put(self.status, 1);
                     }
                     if self.rx_log.len() == RX_LOG_MAX {
                         self.rx_log.remove(0);
@@ -331,7 +352,7 @@ impl Device for IrModem {
         self.advance_to(now_t);
         match offset {
             Self::DATA => {
-                self.status = F_RX_FULL.put(self.status, 0);
+                self.status = RX_FULL.put(self.status, 0);
                 self.rx_data
             }
             Self::STATUS => {
@@ -339,10 +360,9 @@ impl Device for IrModem {
                 let carrier =
                     self.last_carrier_t.is_some_and(|t| now3 < t * 3 + BIT_THIRDS * 3 / 2);
                 let mut s = self.status;
-                s = F_TX_EMPTY.put(s, self.tx_holding.is_none() as u8);
-                s = F_TX_IDLE
-                    .put(s, (self.tx_holding.is_none() && self.tx_busy_until <= now3) as u8);
-                F_CARRIER.put(s, carrier as u8)
+                s = TX_EMPTY.put(s, self.tx_holding.is_none() as u8);
+                s = TX_IDLE.put(s, (self.tx_holding.is_none() && self.tx_busy_until <= now3) as u8);
+                CARRIER.put(s, carrier as u8)
             }
             Self::CTRL => self.ctrl,
             Self::CHANNEL => self.channel,
@@ -352,7 +372,6 @@ impl Device for IrModem {
 
     fn write(&mut self, offset: u8, value: u8, now_t: u64) {
         self.advance_to(now_t);
-        let Some(r) = REGISTERS.register(offset) else { return };
         match offset {
             Self::DATA => {
                 let now3 = self.now_t * 3;
@@ -362,9 +381,10 @@ impl Device for IrModem {
                     self.tx_holding = Some(value);
                 } // holding full: the byte is lost (the firmware must wait for TX_EMPTY)
             }
-            Self::STATUS => self.status = r.apply_write(self.status, value),
-            Self::CTRL => self.ctrl = r.apply_write(self.ctrl, value),
-            _ => self.channel = r.apply_write(self.channel, value),
+            Self::STATUS => self.status = status::REG.apply_write(self.status, value),
+            Self::CTRL => self.ctrl = ctrl::REG.apply_write(self.ctrl, value),
+            Self::CHANNEL => self.channel = channel::REG.apply_write(self.channel, value),
+            _ => {}
         }
     }
 
@@ -383,10 +403,10 @@ impl Device for IrModem {
     }
 
     fn irq(&self) -> bool {
-        let rx = F_RX_IE.get(self.ctrl) == 1 && F_RX_FULL.get(self.status) == 1;
-        let tx = F_TX_IE.get(self.ctrl) == 1 && self.tx_holding.is_none();
-        let err = F_ERR_IE.get(self.ctrl) == 1
-            && (F_OVERRUN.get(self.status) | F_FRAMING.get(self.status)) == 1;
+        let rx = RX_IE.get(self.ctrl) == 1 && RX_FULL.get(self.status) == 1;
+        let tx = TX_IE.get(self.ctrl) == 1 && self.tx_holding.is_none();
+        let err = ERR_IE.get(self.ctrl) == 1
+            && (OVERRUN.get(self.status) | FRAMING.get(self.status)) == 1;
         rx || tx || err
     }
 }

@@ -9,53 +9,66 @@
 use crate::device::Device;
 use crate::error::PeripheralError;
 use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::{Register, RegisterBlock};
 
-const F_MODE: Field =
-    Field::new("MODE", 6, 2, Access::RW, "0 coast, 1 forward, 2 reverse, 3 brake");
-const F_SPEED: Field = Field::new(
-    "SPEED",
-    0,
-    4,
-    Access::RW,
-    "PWM level 0..15, duty = SPEED/15 (forward/reverse only)",
-);
+/// `LEFT` (+0): the left motor's mode and speed.
+pub mod left {
+    use crate::regs::{Access, Field, FieldValue, Register};
+    pub const MODE: Field =
+        Field::new("MODE", 6, 2, Access::RW, "0 coast, 1 forward, 2 reverse, 3 brake").with_values(
+            &[
+                FieldValue { name: "COAST", value: 0 },
+                FieldValue { name: "FWD", value: 1 },
+                FieldValue { name: "REV", value: 2 },
+                FieldValue { name: "BRAKE", value: 3 },
+            ],
+        );
+    pub const SPEED: Field = Field::new(
+        "SPEED",
+        0,
+        4,
+        Access::RW,
+        "PWM level 0..15, duty = SPEED/15 (forward/reverse only)",
+    );
+    pub const REG: Register = Register::new(0, "LEFT", "left motor mode and speed", &[MODE, SPEED]);
+}
+
+/// `RIGHT` (+1): the right motor's mode and speed (the same fields as `LEFT`).
+pub mod right {
+    pub use super::left::{MODE, SPEED};
+    use crate::regs::Register;
+    pub const REG: Register =
+        Register::new(1, "RIGHT", "right motor mode and speed", &[MODE, SPEED]);
+}
+
+/// `FAULTS` (+2): shoot-through attempts.
+pub mod faults {
+    use crate::regs::{Access, Field, Register};
+    pub const COUNT: Field = Field::new("COUNT", 0, 8, Access::R, "always 0 by design");
+    pub const REG: Register = Register::new(
+        2,
+        "FAULTS",
+        "shoot-through attempts seen by both bridges (saturates at 255)",
+        &[COUNT],
+    );
+}
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "motor",
     title: "Motor driver, two channels (left, right)",
-    registers: &[
-        Register {
-            offset: 0,
-            name: "LEFT",
-            doc: "left motor mode and speed",
-            fields: &[F_MODE, F_SPEED],
-        },
-        Register {
-            offset: 1,
-            name: "RIGHT",
-            doc: "right motor mode and speed",
-            fields: &[F_MODE, F_SPEED],
-        },
-        Register {
-            offset: 2,
-            name: "FAULTS",
-            doc: "shoot-through attempts seen by both bridges (saturates at 255)",
-            fields: &[Field::new("COUNT", 0, 8, Access::R, "always 0 by design")],
-        },
-    ],
+    registers: &[left::REG, right::REG, faults::REG],
 };
 
 /// Decode a register byte into mode and level.
 pub fn decode(value: u8) -> (DriveMode, u8) {
-    let mode = match F_MODE.get(value) {
+    let mode = match left::MODE.get(value) {
         0 => DriveMode::Coast,
         1 => DriveMode::Forward,
         2 => DriveMode::Reverse,
         _ => DriveMode::Brake,
     };
-    (mode, F_SPEED.get(value))
+    (mode, left::SPEED.get(value))
 }
 
 /// Left and right channels.
@@ -66,9 +79,9 @@ pub struct MotorDriver {
 }
 
 impl MotorDriver {
-    pub const LEFT: u8 = 0;
-    pub const RIGHT: u8 = 1;
-    pub const FAULTS: u8 = 2;
+    pub const LEFT: u8 = left::REG.offset;
+    pub const RIGHT: u8 = right::REG.offset;
+    pub const FAULTS: u8 = faults::REG.offset;
 
     /// Two motors with the given parameters on the 6 V motor supply.
     pub fn new(left: MotorParams, right: MotorParams) -> Self {
@@ -139,14 +152,15 @@ impl Device for MotorDriver {
     fn read(&mut self, offset: u8, now_t: u64) -> u8 {
         self.advance_to(now_t);
         match offset {
-            0 | 1 => self.regs[offset as usize],
-            2 => (self.channels[0].faults() + self.channels[1].faults()).min(255) as u8,
+            Self::LEFT | Self::RIGHT => self.regs[offset as usize],
+            Self::FAULTS => (self.channels[0].faults() + self.channels[1].faults()).min(255) as u8,
             _ => 0xFF,
         }
     }
 
     fn write(&mut self, offset: u8, value: u8, now_t: u64) {
-        if let (0 | 1, Some(r)) = (offset, REGISTERS.register(offset)) {
+        const WRITABLE: [Register; 2] = [left::REG, right::REG];
+        if let Some(r) = WRITABLE.get(offset as usize) {
             let k = offset as usize;
             self.regs[k] = r.apply_write(self.regs[k], value);
             let (mode, level) = decode(self.regs[k]);

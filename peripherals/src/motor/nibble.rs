@@ -8,6 +8,13 @@
 //! ```
 
 use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
+use crate::regs::{Access, Field};
+
+/// The command's direction bit.
+pub const DIR: Field = Field::new("DIR", 3, 1, Access::W, "1 = forward, 0 = reverse");
+/// The command's speed bits.
+pub const SPEED: Field =
+    Field::new("SPEED", 0, 3, Access::W, "0 = stop (brake), 1..7 = duty SPEED/7");
 
 /// One Dwarf motor channel.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -18,8 +25,8 @@ pub struct DwarfMotor {
 
 /// Mode and level for a 4-bit command.
 pub fn decode_nibble(nibble: u8) -> (DriveMode, u8) {
-    let speed = nibble & 0x07;
-    let mode = match (speed, nibble & 0x08 != 0) {
+    let speed = SPEED.get(nibble);
+    let mode = match (speed, DIR.get(nibble) == 1) {
         (0, _) => DriveMode::Brake,
         (_, true) => DriveMode::Forward,
         (_, false) => DriveMode::Reverse,
@@ -35,7 +42,7 @@ impl DwarfMotor {
 
     /// The EEPROM output latch changed (only the low 4 bits are used).
     pub fn set_nibble(&mut self, nibble: u8, now_t: u64) {
-        self.nibble = nibble & 0x0F;
+        self.nibble = nibble & (DIR.mask() | SPEED.mask());
         let (mode, level) = decode_nibble(self.nibble);
         self.channel.set(mode, level, now_t);
     }

@@ -26,7 +26,7 @@ pub use acoustics::{wall_echo_mv, Echo, EchoProfile, FrontEnd};
 
 use crate::device::Device;
 use crate::error::PeripheralError;
-use crate::regs::{Access, Field, Register, RegisterBlock};
+use crate::regs::RegisterBlock;
 use crate::rng;
 use rand_pcg::Pcg32;
 
@@ -57,50 +57,76 @@ pub fn count_to_mm(count: u16) -> f64 {
     count as f64 * MM_PER_COUNT
 }
 
-const F_IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt when DONE");
-const F_HOLD: Field =
-    Field::new("HOLD_MIN", 3, 1, Access::RW, "1 = hold the threshold at Vmin (test mode)");
-const F_START: Field =
-    Field::new("START", 2, 1, Access::W, "1 = start a ping on SET (ignored while BUSY or SET = 3)");
-const F_SET: Field =
-    Field::new("SET", 0, 2, Access::RW, "0 forward, 1 front-left, 2 front-right, 3 none");
-const F_BUSY: Field = Field::new("BUSY", 7, 1, Access::R, "ping in progress");
-const F_DONE: Field =
-    Field::new("DONE", 6, 1, Access::W1C, "a ping ended (echo latched or time-out)");
-const F_TIMEOUT: Field =
-    Field::new("TIMEOUT", 5, 1, Access::R, "last ping found nothing within 6.3 ms");
-const F_LAST: Field = Field::new("LAST_SET", 0, 2, Access::R, "set of the last ping");
+/// `CTRL` (+0): set select, start, threshold mode, interrupt enable.
+pub mod ctrl {
+    use crate::regs::{Access, Field, FieldValue, Register};
+    pub const IE: Field = Field::new("IE", 7, 1, Access::RW, "interrupt when DONE");
+    pub const HOLD_MIN: Field =
+        Field::new("HOLD_MIN", 3, 1, Access::RW, "1 = hold the threshold at Vmin (test mode)");
+    pub const START: Field = Field::new(
+        "START",
+        2,
+        1,
+        Access::W,
+        "1 = start a ping on SET (ignored while BUSY or SET = 3)",
+    );
+    pub const SET: Field =
+        Field::new("SET", 0, 2, Access::RW, "0 forward, 1 front-left, 2 front-right, 3 none")
+            .with_values(&[
+                FieldValue { name: "FORWARD", value: super::SonarSet::Forward as u8 },
+                FieldValue { name: "LEFT", value: super::SonarSet::FrontLeft as u8 },
+                FieldValue { name: "RIGHT", value: super::SonarSet::FrontRight as u8 },
+            ]);
+    pub const REG: Register = Register::new(
+        0,
+        "CTRL",
+        "set select, start, threshold mode, interrupt enable",
+        &[IE, HOLD_MIN, START, SET],
+    );
+}
+
+/// `STATUS` (+1): ping state.
+pub mod status {
+    use crate::regs::{Access, Field, Register};
+    pub const BUSY: Field = Field::new("BUSY", 7, 1, Access::R, "ping in progress");
+    pub const DONE: Field =
+        Field::new("DONE", 6, 1, Access::W1C, "a ping ended (echo latched or time-out)");
+    pub const TIMEOUT: Field =
+        Field::new("TIMEOUT", 5, 1, Access::R, "last ping found nothing within 6.3 ms");
+    pub const LAST_SET: Field = Field::new("LAST_SET", 0, 2, Access::R, "set of the last ping");
+    pub const REG: Register =
+        Register::new(1, "STATUS", "ping state", &[BUSY, DONE, TIMEOUT, LAST_SET]);
+}
+
+/// `RANGE_LO` (+2): latched range count, low byte.
+pub mod range_lo {
+    use crate::regs::{Access, Field, Register};
+    pub const COUNT_L: Field = Field::new("COUNT_L", 0, 8, Access::R, "count bits 7..0");
+    pub const REG: Register = Register::new(
+        2,
+        "RANGE_LO",
+        "latched range count, low byte (1 count = 4 us = 0.686 mm)",
+        &[COUNT_L],
+    );
+}
+
+/// `RANGE_HI` (+3): latched range count, high byte.
+pub mod range_hi {
+    use crate::regs::{Access, Field, Register};
+    pub const COUNT_H: Field = Field::new("COUNT_H", 0, 8, Access::R, "count bits 15..8");
+    pub const REG: Register = Register::new(
+        3,
+        "RANGE_HI",
+        "latched range count, high byte (time-out latches 1575)",
+        &[COUNT_H],
+    );
+}
 
 /// Register table.
 pub static REGISTERS: RegisterBlock = RegisterBlock {
     device: "sonar",
     title: "Sonar controller, three sets",
-    registers: &[
-        Register {
-            offset: 0,
-            name: "CTRL",
-            doc: "set select, start, threshold mode, interrupt enable",
-            fields: &[F_IE, F_HOLD, F_START, F_SET],
-        },
-        Register {
-            offset: 1,
-            name: "STATUS",
-            doc: "ping state",
-            fields: &[F_BUSY, F_DONE, F_TIMEOUT, F_LAST],
-        },
-        Register {
-            offset: 2,
-            name: "RANGE_LO",
-            doc: "latched range count, low byte (1 count = 4 us = 0.686 mm)",
-            fields: &[Field::new("COUNT_L", 0, 8, Access::R, "count bits 7..0")],
-        },
-        Register {
-            offset: 3,
-            name: "RANGE_HI",
-            doc: "latched range count, high byte (time-out latches 1575)",
-            fields: &[Field::new("COUNT_H", 0, 8, Access::R, "count bits 15..8")],
-        },
-    ],
+    registers: &[ctrl::REG, status::REG, range_lo::REG, range_hi::REG],
 };
 
 /// What one ping did, for traces and snapshots.
@@ -132,10 +158,10 @@ pub struct Sonar {
 }
 
 impl Sonar {
-    pub const CTRL: u8 = 0;
-    pub const STATUS: u8 = 1;
-    pub const RANGE_LO: u8 = 2;
-    pub const RANGE_HI: u8 = 3;
+    pub const CTRL: u8 = ctrl::REG.offset;
+    pub const STATUS: u8 = status::REG.offset;
+    pub const RANGE_LO: u8 = range_lo::REG.offset;
+    pub const RANGE_HI: u8 = range_hi::REG.offset;
 
     /// A controller with front end `fe`; noise of set k from stream `SONAR_NOISE + k` of `seed`.
     pub fn new(fe: FrontEnd, seed: u64) -> Self {
@@ -185,7 +211,7 @@ impl Sonar {
     }
 
     fn start(&mut self, set: SonarSet, now_t: u64) {
-        let hold_min = F_HOLD.get(self.ctrl) == 1;
+        let hold_min = ctrl::HOLD_MIN.get(self.ctrl) == 1;
         let k = set as usize;
         let crossing = self.fe.first_crossing(&self.profiles[k], hold_min, &mut self.noise[k]);
         let ticks = crossing.unwrap_or(self.fe.timeout_ticks);
@@ -198,8 +224,8 @@ impl Sonar {
             timed_out: crossing.is_none(),
             done_t: now_t + ticks as u64 * self.fe.tick_t,
         });
-        self.status = F_BUSY.put(self.status, 1);
-        self.status = F_LAST.put(self.status, set as u8);
+        self.status = status::BUSY.put(self.status, 1);
+        self.status = status::LAST_SET.put(self.status, set as u8);
     }
 }
 
@@ -224,14 +250,14 @@ impl Device for Sonar {
         let now_t = self.now_t;
         match offset {
             Self::CTRL => {
-                self.ctrl = REGISTERS.registers[0].apply_write(self.ctrl, value);
-                if F_START.get(value) == 1 && self.active.is_none() {
-                    if let Some(set) = SonarSet::from_index(F_SET.get(value)) {
+                self.ctrl = ctrl::REG.apply_write(self.ctrl, value);
+                if ctrl::START.get(value) == 1 && self.active.is_none() {
+                    if let Some(set) = SonarSet::from_index(ctrl::SET.get(value)) {
                         self.start(set, now_t);
                     }
                 }
             }
-            Self::STATUS => self.status = REGISTERS.registers[1].apply_write(self.status, value),
+            Self::STATUS => self.status = status::REG.apply_write(self.status, value),
             _ => {}
         }
     }
@@ -240,9 +266,9 @@ impl Device for Sonar {
         self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         if let Some(p) = self.active.take_if(|p| p.done_t <= self.now_t) {
             self.range = p.count;
-            self.status = F_BUSY.put(self.status, 0);
-            self.status = F_DONE.put(self.status, 1);
-            self.status = F_TIMEOUT.put(self.status, p.timed_out as u8);
+            self.status = status::BUSY.put(self.status, 0);
+            self.status = status::DONE.put(self.status, 1);
+            self.status = status::TIMEOUT.put(self.status, p.timed_out as u8);
             self.last = Some(p);
         }
     }
@@ -252,6 +278,6 @@ impl Device for Sonar {
     }
 
     fn irq(&self) -> bool {
-        F_IE.get(self.ctrl) == 1 && F_DONE.get(self.status) == 1
+        ctrl::IE.get(self.ctrl) == 1 && status::DONE.get(self.status) == 1
     }
 }
