@@ -40,6 +40,10 @@ use robo80_peripherals::sonar::{Echo, EchoProfile, SonarSet};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// Fewer robots than this are looked up all-pairs: a grid rebuilt twice per quantum costs
+/// more than trying a handful of robots (the results are the same either way).
+pub const GRID_MIN_ROBOTS: usize = 8;
+
 /// One lockstep quantum: 3,200 T = 0.4 ms, under half a bit at 1200 baud (3,333 T).
 pub const QUANTUM_T: u64 = 3_200;
 
@@ -255,6 +259,9 @@ pub struct Sim {
     /// benches and tests only).
     #[serde(skip)]
     all_pairs: bool,
+    /// The sensors' grid holds this quantum's poses (set when the quantum begins).
+    #[serde(skip)]
+    grid_live: bool,
 }
 
 /// A seed for stream `stream` of `seed`: splitmix64, so nearby seeds give unrelated streams.
@@ -412,6 +419,7 @@ impl Sim {
             sensor_grid: RobotGrid::default(),
             motion_grid: RobotGrid::default(),
             all_pairs: false,
+            grid_live: false,
         })
     }
 
@@ -443,7 +451,8 @@ impl Sim {
         self.open_quantum_end = Some(end);
         // Poses hold still while the electronics run: the sensors' grid is exact for the
         // whole quantum.
-        if !self.all_pairs {
+        self.grid_live = !self.all_pairs && self.world.robots.len() >= GRID_MIN_ROBOTS;
+        if self.grid_live {
             self.sensor_grid.rebuild(&self.world.robots, 0.0);
         }
         end
@@ -475,7 +484,7 @@ impl Sim {
             }
             let end = self.begin_quantum();
             let world = &self.world;
-            let grid = (!self.all_pairs).then_some(&self.sensor_grid);
+            let grid = self.grid_live.then_some(&self.sensor_grid);
             if let Some(r) = self.robots.get_mut(robot) {
                 let sets = r.machine.sonar_sets();
                 let mut view = WorldView::new(
@@ -519,7 +528,7 @@ impl Sim {
         let speeds: Vec<WheelSpeeds> =
             self.robots.iter_mut().map(|r| r.machine.wheel_speeds()).collect();
         let dt_s = QUANTUM_T as f64 / crate::time::CPU_CLOCK_HZ as f64;
-        let outcomes = if self.all_pairs {
+        let outcomes = if self.all_pairs || self.world.robots.len() < GRID_MIN_ROBOTS {
             self.world.step(&speeds, dt_s)
         } else {
             self.world.step_grid(&speeds, dt_s, &mut self.motion_grid)
@@ -546,7 +555,7 @@ impl Sim {
 
     fn run_machines(&mut self, end: Tstates) {
         let world = &self.world;
-        let grid = (!self.all_pairs).then_some(&self.sensor_grid);
+        let grid = self.grid_live.then_some(&self.sensor_grid);
         let params = &self.sonar_params;
         let heard = &self.pings;
         let threads = self.options.threads.clamp(1, self.robots.len().max(1));
@@ -616,7 +625,7 @@ impl Sim {
                     continue;
                 }
                 let rx = self.links[li].rx;
-                let grid = (!self.all_pairs).then_some(&self.sensor_grid);
+                let grid = self.grid_live.then_some(&self.sensor_grid);
                 let p_channel =
                     self.world.ir_link_in(tx, rx, &self.ir_params, grid).bit_error_probability;
                 let link = &mut self.links[li];

@@ -142,12 +142,27 @@ impl Material {
 
     /// Amplitude of the coherent (specular) reflection: `R exp(-g / 2)`.
     pub fn specular(self) -> f64 {
-        self.reflection() * (-self.rayleigh_g() / 2.0).exp()
+        self.constants().0
     }
 
     /// Lambert backscattering coefficient `mu = R^2 (1 - e^-g) / pi`.
     pub fn lambert_mu(self) -> f64 {
-        self.reflection().powi(2) * (1.0 - (-self.rayleigh_g()).exp()) / std::f64::consts::PI
+        self.constants().1
+    }
+
+    /// (specular, lambert_mu), computed once per material: the echo model asks for them
+    /// on every ray, and each costs an exponential.
+    fn constants(self) -> (f64, f64) {
+        static TABLE: std::sync::OnceLock<[(f64, f64); 4]> = std::sync::OnceLock::new();
+        let table = TABLE.get_or_init(|| {
+            Material::ALL.map(|m| {
+                let specular = m.reflection() * (-m.rayleigh_g() / 2.0).exp();
+                let mu =
+                    m.reflection().powi(2) * (1.0 - (-m.rayleigh_g()).exp()) / std::f64::consts::PI;
+                (specular, mu)
+            })
+        });
+        table[self as usize]
     }
 }
 

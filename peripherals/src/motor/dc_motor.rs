@@ -101,11 +101,51 @@ pub struct DcMotor {
     i_a: f64,
     w_rad_s: f64,
     travel_mm: f64,
+    /// Remembered exponentials (not state: never saved, rebuilt as the motor runs).
+    #[serde(skip)]
+    memo: ExpMemo,
+}
+
+/// `exp(x)` for the few arguments a PWM's phases repeat (the on and off phase, the quantum's
+/// cut), remembered: the very same value as calling `exp`, without its cost (about 15 ns,
+/// once per PWM phase: 10 million phases in the default run).
+#[derive(Clone, Copy)]
+struct ExpMemo {
+    keys: [u64; 4],
+    values: [f64; 4],
+    next: usize,
+}
+
+impl Default for ExpMemo {
+    fn default() -> Self {
+        // Key 0 is +0.0, and exp(+0.0) is exactly 1.
+        ExpMemo { keys: [0; 4], values: [1.0; 4], next: 0 }
+    }
+}
+
+impl std::fmt::Debug for ExpMemo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("..") // not state: a restored motor prints as the original
+    }
+}
+
+impl ExpMemo {
+    fn exp(&mut self, x: f64) -> f64 {
+        let key = x.to_bits();
+        if let Some(k) = self.keys.iter().position(|&k| k == key) {
+            return self.values[k];
+        }
+        let v = x.exp();
+        self.keys[self.next] = key;
+        self.values[self.next] = v;
+        self.next = (self.next + 1) % self.keys.len();
+        v
+    }
 }
 
 impl DcMotor {
     pub fn new(p: MotorParams) -> Self {
-        DcMotor { p, i_a: 0.0, w_rad_s: 0.0, travel_mm: 0.0 }
+        DcMotor { p, i_a: 0.0, w_rad_s: 0.0, travel_mm: 0.0, memo: ExpMemo::default() }
     }
 
     pub fn params(&self) -> &MotorParams {
@@ -167,10 +207,11 @@ impl DcMotor {
         let tau_e = p.l_h / p.r_ohm;
         let emf = p.ke_v_s_rad * self.w_rad_s;
         let i0 = self.i_a;
+        let memo = &mut self.memo;
         // exact RL response over `d` seconds toward i_inf; returns (i_end, mean current)
-        let rl = |v: f64, d: f64| {
+        let mut rl = |v: f64, d: f64| {
             let i_inf = (v - emf) / p.r_ohm;
-            let decay = (-d / tau_e).exp();
+            let decay = memo.exp(-d / tau_e);
             (i_inf + (i0 - i_inf) * decay, i_inf + (i0 - i_inf) * tau_e / d * (1.0 - decay))
         };
         let (i1, i_mean) = match state {
@@ -219,6 +260,17 @@ impl DcMotor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_exp_memo_returns_exactly_exp_through_hits_and_evictions() {
+        let mut m = ExpMemo::default();
+        let xs = [0.0, -0.5, -1.25, -0.5, -3.0, -7.0, -11.0, -0.5, -1.25, 0.0, -0.0, -1e-300];
+        for _ in 0..3 {
+            for x in xs {
+                assert_eq!(m.exp(x).to_bits(), x.exp().to_bits(), "exp({x})");
+            }
+        }
+    }
 
     #[test]
     fn nominal_steady_speed_is_about_one_metre_per_second() {

@@ -228,15 +228,29 @@ impl FrontEnd {
             let t_us = k as f64 * tick_us;
             excess *= decay;
             let threshold = if hold_min { self.vmin_mv } else { self.vmin_mv + excess };
-            let mut e = 0.0;
-            if t_us < ring_end_us {
-                e += self.pulse(self.crosstalk_mv, t_us, self.ring_tau_us);
-            }
             while last < arrivals.len() && arrivals[last].0 <= t_us {
                 last += 1;
             }
             while first < last && t_us - arrivals[first].0 >= echo_len_us {
                 first += 1;
+            }
+            // A pulse never exceeds its amplitude (each factor of `pulse` is at most 1), and
+            // rounding is monotonic, so this sum in the envelope's own order bounds the
+            // envelope: where even it stays clear of the threshold, the exponentials are not
+            // needed (the same ticks are skipped, the same noise drawn, bit for bit).
+            let mut bound = 0.0;
+            if t_us < ring_end_us {
+                bound += self.crosstalk_mv.max(0.0);
+            }
+            for &(_, amp) in &arrivals[first..last] {
+                bound += amp.max(0.0);
+            }
+            if bound + margin <= threshold {
+                continue;
+            }
+            let mut e = 0.0;
+            if t_us < ring_end_us {
+                e += self.pulse(self.crosstalk_mv, t_us, self.ring_tau_us);
             }
             for &(te, amp) in &arrivals[first..last] {
                 e += self.pulse(amp, t_us - te, self.rise_us);
@@ -276,6 +290,78 @@ mod tests {
         assert!((wall_echo_mv(1000.0) - 74.13).abs() < 0.01);
         // 500 mm: 1000 * 0.2 * 10^(-1.3/20) = 200 * 0.86099 = 172.20 mV
         assert!((wall_echo_mv(500.0) - 172.20).abs() < 0.01);
+    }
+
+    /// The comparator as it was before the envelope bound: every tick's envelope computed.
+    fn first_crossing_plain(
+        fe: &FrontEnd,
+        profile: &EchoProfile,
+        hold_min: bool,
+        noise: &mut Pcg32,
+    ) -> Option<u32> {
+        let tick_us = fe.tick_t as f64 / crate::time::T_PER_US as f64;
+        let tb = fe.burst_us();
+        let ring_end_us = tb + NEGLIGIBLE_TAUS * fe.ring_tau_us;
+        let echo_len_us = tb + NEGLIGIBLE_TAUS * fe.rise_us;
+        let mut arrivals: Vec<(f64, f64)> = profile
+            .echoes
+            .iter()
+            .map(|e| (2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US, e.amplitude_mv))
+            .collect();
+        arrivals.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut first, mut last) = (0, 0);
+        let decay = (-tick_us / fe.tau_us).exp();
+        let mut excess = fe.v0_mv - fe.vmin_mv;
+        let margin = NOISE_SIGMAS * fe.noise_rms_mv;
+        for k in 1..=fe.timeout_ticks {
+            let t_us = k as f64 * tick_us;
+            excess *= decay;
+            let threshold = if hold_min { fe.vmin_mv } else { fe.vmin_mv + excess };
+            let mut e = 0.0;
+            if t_us < ring_end_us {
+                e += fe.pulse(fe.crosstalk_mv, t_us, fe.ring_tau_us);
+            }
+            while last < arrivals.len() && arrivals[last].0 <= t_us {
+                last += 1;
+            }
+            while first < last && t_us - arrivals[first].0 >= echo_len_us {
+                first += 1;
+            }
+            for &(te, amp) in &arrivals[first..last] {
+                e += fe.pulse(amp, t_us - te, fe.rise_us);
+            }
+            let e = e.min(fe.vsat_mv);
+            if e + margin <= threshold {
+                continue;
+            }
+            let n =
+                if fe.noise_rms_mv > 0.0 { fe.noise_rms_mv * rng::gaussian(noise) } else { 0.0 };
+            if e + n > threshold {
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_envelope_bound_changes_no_crossing_and_no_noise_draw(
+            echoes in proptest::collection::vec((0.0f64..1200.0, 0.0f64..3000.0), 0..8),
+            hold_min: bool,
+            seed: u64,
+        ) {
+            let fe = FrontEnd::default();
+            let profile = EchoProfile {
+                echoes: echoes.iter().map(|&(r, a)| Echo { range_mm: r, amplitude_mv: a }).collect(),
+            };
+            let (mut a, mut b) = (rng::stream(seed, 1), rng::stream(seed, 1));
+            proptest::prop_assert_eq!(
+                fe.first_crossing(&profile, hold_min, &mut a),
+                first_crossing_plain(&fe, &profile, hold_min, &mut b)
+            );
+            // The same draws were taken: the streams are at the same place.
+            proptest::prop_assert_eq!(rng::gaussian(&mut a).to_bits(), rng::gaussian(&mut b).to_bits());
+        }
     }
 
     #[test]
