@@ -56,8 +56,8 @@ pub const ECHO_MV_PER_UNIT: f64 = WALL_REF_MV * WALL_REF_MM / 500.0;
 const SUMMARY_COUNTERS: [&str; 6] =
     ["pkt_tx", "pkt_rx", "pkt_lost", "pkt_bad", "evals", "rec_applied"];
 
-/// A robot's electronics.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+/// A robot's electronics. (Not serde: snapshots go through `snapshot::schema`.)
+#[derive(Clone, Debug)]
 pub enum Machine {
     Learning(Box<LearningRobot>),
     Dwarf(Box<SevenDwarf>),
@@ -111,7 +111,7 @@ impl Board for Machine {
 }
 
 /// One robot of the simulation.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug)]
 pub struct SimRobot {
     pub name: String,
     pub kind: RobotKind,
@@ -164,14 +164,14 @@ impl SimRobot {
 }
 
 /// One direction of an infrared link and its error process.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug)]
 pub struct Link {
     pub tx: usize,
     pub rx: usize,
     pub loss: GilbertElliott,
-    rng: Pcg32,
+    pub(crate) rng: Pcg32,
     /// The bit period the loss chain was last advanced to.
-    period: Option<u64>,
+    pub(crate) period: Option<u64>,
     pub bits_sent: u64,
     pub bits_flipped: u64,
 }
@@ -225,7 +225,8 @@ pub enum SimError {
 }
 
 /// The world and its robots on one clock.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+/// (Not serde: a snapshot is `snapshot::schema`, converted in `snapshot::convert`.)
+#[derive(Clone, Debug)]
 pub struct Sim {
     pub world: World,
     pub robots: Vec<SimRobot>,
@@ -240,28 +241,38 @@ pub struct Sim {
     pub(crate) next_record_t: u64,
     /// Sonar pings of earlier quanta still in flight: every robot's sets hear them
     /// (cross-talk, [`crosstalk`]).
-    #[serde(default)]
     pub pings: Vec<Ping>,
     /// Pings sent in the quantum under way (audible from the next one).
-    #[serde(default)]
     pub(crate) new_pings: Vec<Ping>,
     /// The end of a quantum a probed run left open (its robots not all run yet).
-    #[serde(skip)]
     open_quantum_end: Option<Tstates>,
     /// The robots in a grid at the quantum's poses, for the sensors (rebuilt at the start of
     /// every quantum: never saved, never stale).
-    #[serde(skip)]
     sensor_grid: RobotGrid,
     /// The grid the world's step keeps up to date as it moves the robots (rebuilt per step).
-    #[serde(skip)]
     motion_grid: RobotGrid,
     /// Look other robots up by trying every one (the reference path the grid must match;
     /// benches and tests only).
-    #[serde(skip)]
     all_pairs: bool,
     /// The sensors' grid holds this quantum's poses (set when the quantum begins).
-    #[serde(skip)]
     grid_live: bool,
+}
+
+/// What a snapshot holds of a [`Sim`] (see [`Sim::from_saved`]).
+pub(crate) struct SavedSim {
+    pub world: World,
+    pub robots: Vec<SimRobot>,
+    pub links: Vec<Link>,
+    pub now: Tstates,
+    pub sonar_params: SonarParams,
+    pub ir_params: IrParams,
+    pub events: Vec<Event>,
+    pub poses: Vec<PoseRecord>,
+    pub options: SimOptions,
+    pub seed: u64,
+    pub next_record_t: u64,
+    pub pings: Vec<Ping>,
+    pub new_pings: Vec<Ping>,
 }
 
 /// A seed for stream `stream` of `seed`: splitmix64, so nearby seeds give unrelated streams.
@@ -421,6 +432,31 @@ impl Sim {
             all_pairs: false,
             grid_live: false,
         })
+    }
+
+    /// A simulation from the state a snapshot holds (`snapshot::convert`); what is derived
+    /// from it (the robot grids, an open quantum) starts as [`Sim::new`] leaves it.
+    pub(crate) fn from_saved(saved: SavedSim) -> Sim {
+        Sim {
+            world: saved.world,
+            robots: saved.robots,
+            links: saved.links,
+            now: saved.now,
+            sonar_params: saved.sonar_params,
+            ir_params: saved.ir_params,
+            events: saved.events,
+            poses: saved.poses,
+            options: saved.options,
+            seed: saved.seed,
+            next_record_t: saved.next_record_t,
+            pings: saved.pings,
+            new_pings: saved.new_pings,
+            open_quantum_end: None,
+            sensor_grid: RobotGrid::default(),
+            motion_grid: RobotGrid::default(),
+            all_pairs: false,
+            grid_live: false,
+        }
     }
 
     /// Runs to `until` (rounded up to whole quanta), calling `progress` after each quantum.

@@ -21,6 +21,8 @@
 //!
 //! See `docs/testing.md` for using it from your own crate.
 
+pub mod hostile_snapshot;
+
 use crate::scenario::Scenario;
 use crate::sim::{Machine, Sim, SimOptions};
 use crate::time::Tstates;

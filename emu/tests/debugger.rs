@@ -40,7 +40,10 @@ fn peeks_breaks_and_steps_do_not_change_the_run() {
     let mut plain = Sim::new(&scenario, SimOptions::default()).unwrap();
     plain.run_until(end, |_| {});
     assert_eq!(dbg.sim.now, plain.now);
-    assert_eq!(serde_json::to_string(&dbg.sim).unwrap(), serde_json::to_string(&plain).unwrap());
+    assert!(
+        robo80_emu::snapshot::to_bytes(&dbg.sim) == robo80_emu::snapshot::to_bytes(&plain),
+        "the debugged run ends in another state than the plain run"
+    );
 }
 
 #[test]

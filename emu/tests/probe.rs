@@ -27,8 +27,9 @@ impl Probe for Every {
     }
 }
 
-fn state(sim: &Sim) -> String {
-    serde_json::to_string(sim).unwrap()
+/// The whole state, as a snapshot holds it.
+fn state(sim: &Sim) -> Vec<u8> {
+    robo80_emu::snapshot::to_bytes(sim)
 }
 
 #[test]

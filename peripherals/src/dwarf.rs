@@ -251,6 +251,32 @@ impl DwarfSonar {
     }
 }
 
+impl DwarfSonar {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::DwarfSonarState {
+        crate::state::DwarfSonarState {
+            profiles: self.profiles.clone().map(|p| p.state()),
+            noise: self.noise.clone(),
+            cycle: self.cycle,
+            nibble: self.nibble,
+            ranges_mm: self.ranges_mm,
+            now_t: self.now_t,
+        }
+    }
+
+    /// The sensors from a saved state.
+    pub fn from_state(s: &crate::state::DwarfSonarState) -> Self {
+        DwarfSonar {
+            profiles: s.profiles.clone().map(|p| EchoProfile::from_state(&p)),
+            noise: s.noise.clone(),
+            cycle: s.cycle,
+            nibble: s.nibble,
+            ranges_mm: s.ranges_mm,
+            now_t: s.now_t,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -211,6 +211,36 @@ impl crate::device::Device for InterruptController {
     }
 }
 
+impl InterruptController {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::IntcState {
+        crate::state::IntcState {
+            sources: self.sources as u32,
+            vector: self.vector_reg,
+            enable: self.enable,
+            request: self.request,
+            in_service: self.in_service,
+        }
+    }
+
+    /// The chain from a saved state; more than [`MAX_SOURCES`] sources is refused.
+    pub fn from_state(s: &crate::state::IntcState) -> Result<Self, crate::state::StateError> {
+        if s.sources as usize > MAX_SOURCES {
+            return Err(crate::state::StateError::new(
+                "sources",
+                format!("{}, the chain has at most {MAX_SOURCES}", s.sources),
+            ));
+        }
+        Ok(InterruptController {
+            sources: s.sources as usize,
+            vector_reg: s.vector,
+            enable: s.enable,
+            request: s.request,
+            in_service: s.in_service,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

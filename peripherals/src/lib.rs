@@ -39,6 +39,7 @@ pub mod regs;
 pub mod rng;
 mod serde_array;
 pub mod sonar;
+pub mod state;
 pub mod time;
 pub mod timer;
 

@@ -78,6 +78,18 @@ impl Device for Panel {
     }
 }
 
+impl Panel {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::PanelState {
+        crate::state::PanelState { switches: self.switches, leds: self.leds }
+    }
+
+    /// The panel from a saved state.
+    pub fn from_state(s: &crate::state::PanelState) -> Self {
+        Panel { switches: s.switches, leds: s.leds }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -315,6 +315,40 @@ impl Device for Timer {
     }
 }
 
+impl Timer {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::TimerState {
+        crate::state::TimerState {
+            channels: self.ch.clone().map(|c| crate::state::TimerChannelState {
+                ctrl: c.ctrl,
+                time_constant: c.tc,
+                running: c.running,
+                next_zero_t: c.next_zc_t,
+                count: c.count,
+                zero_flag: c.zc_flag,
+                zero_total: c.zc_total,
+            }),
+            now_t: self.now_t,
+        }
+    }
+
+    /// The timer from a saved state.
+    pub fn from_state(s: &crate::state::TimerState) -> Self {
+        Timer {
+            ch: s.channels.clone().map(|c| Channel {
+                ctrl: c.ctrl,
+                tc: c.time_constant,
+                running: c.running,
+                next_zc_t: c.next_zero_t,
+                count: c.count,
+                zc_flag: c.zero_flag,
+                zc_total: c.zero_total,
+            }),
+            now_t: s.now_t,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -26,7 +26,7 @@ pub struct DwarfLatch {
 }
 
 /// A Seven Dwarf's electronics.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug)]
 pub struct SevenDwarf {
     pub eeprom: Eeprom256,
     pub sonar: DwarfSonar,
@@ -34,10 +34,10 @@ pub struct SevenDwarf {
     pub right: DwarfMotor,
     /// The four mode-select switches.
     pub mode: u8,
-    now: Tstates,
+    pub(crate) now: Tstates,
     /// The latest latches (bounded).
     pub latches: Vec<DwarfLatch>,
-    latch_limit: usize,
+    pub(crate) latch_limit: usize,
 }
 
 impl SevenDwarf {

@@ -110,10 +110,10 @@ impl Default for LearnerConfig {
 
 /// Everything on the board but the CPU: memory and devices. Implements [`Bus`] together with
 /// a [`Surroundings`] (see [`LearnerBus`]).
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug)]
 pub struct LearnerHardware {
-    rom: Box<[u8]>,
-    ram: Box<[u8]>,
+    pub(crate) rom: Box<[u8]>,
+    pub(crate) ram: Box<[u8]>,
     pub intc: InterruptController,
     pub timer: Timer,
     pub sonar: Sonar,
@@ -124,10 +124,10 @@ pub struct LearnerHardware {
     pub rom_writes: u64,
     /// Port accesses (or all cycles) with their T-states, when enabled.
     pub trace: Option<BusTrace>,
-    last_fetch_was_ed: bool,
+    pub(crate) last_fetch_was_ed: bool,
     /// The /INT line is known not to change before this T-state (unless a port is touched).
-    int_valid_until: u64,
-    int_level: bool,
+    pub(crate) int_valid_until: u64,
+    pub(crate) int_level: bool,
 }
 
 /// The CPU's view of the board during a run: the hardware plus the world around it.
@@ -137,7 +137,7 @@ pub struct LearnerBus<'a, S: Surroundings> {
 }
 
 /// A learning robot's electronics.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug)]
 pub struct LearningRobot {
     pub cpu: Z80,
     pub hw: LearnerHardware,

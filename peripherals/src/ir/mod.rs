@@ -410,3 +410,85 @@ impl Device for IrModem {
         rx || tx || err
     }
 }
+
+impl IrBit {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::IrBitState {
+        crate::state::IrBitState { t: self.t, channel: self.channel, bit: self.bit }
+    }
+
+    /// The bit from a saved state.
+    pub fn from_state(s: &crate::state::IrBitState) -> Self {
+        IrBit { t: s.t, channel: s.channel, bit: s.bit }
+    }
+}
+
+impl IrModem {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::IrModemState {
+        use crate::state::{IrFrameState, IrRxState, RxByteState};
+        crate::state::IrModemState {
+            now_t: self.now_t,
+            ctrl: self.ctrl,
+            channel: self.channel,
+            status: self.status,
+            rx_data: self.rx_data,
+            tx_holding: self.tx_holding,
+            tx_busy_until_thirds: self.tx_busy_until,
+            tx_out: self.tx_out.iter().map(IrBit::state).collect(),
+            rx_pending: self.rx_pending.iter().map(IrBit::state).collect(),
+            rx: match self.rx {
+                Rx::Idle => IrRxState::Idle,
+                Rx::Frame { t0_thirds, next, shift } => IrRxState::Frame(IrFrameState {
+                    start_thirds: t0_thirds,
+                    next_bit: next,
+                    shift,
+                }),
+            },
+            last_carrier_t: self.last_carrier_t,
+            rx_log: self
+                .rx_log
+                .iter()
+                .map(|b| RxByteState {
+                    t: b.t,
+                    byte: b.byte,
+                    framing_error: b.framing_error,
+                    overrun: b.overrun,
+                })
+                .collect(),
+        }
+    }
+
+    /// The modem from a saved state.
+    pub fn from_state(s: &crate::state::IrModemState) -> Self {
+        use crate::state::IrRxState;
+        IrModem {
+            now_t: s.now_t,
+            ctrl: s.ctrl,
+            channel: s.channel,
+            status: s.status,
+            rx_data: s.rx_data,
+            tx_holding: s.tx_holding,
+            tx_busy_until: s.tx_busy_until_thirds,
+            tx_out: s.tx_out.iter().map(IrBit::from_state).collect(),
+            rx_pending: s.rx_pending.iter().map(IrBit::from_state).collect(),
+            rx: match &s.rx {
+                IrRxState::Idle => Rx::Idle,
+                IrRxState::Frame(f) => {
+                    Rx::Frame { t0_thirds: f.start_thirds, next: f.next_bit, shift: f.shift }
+                }
+            },
+            last_carrier_t: s.last_carrier_t,
+            rx_log: s
+                .rx_log
+                .iter()
+                .map(|b| RxByte {
+                    t: b.t,
+                    byte: b.byte,
+                    framing_error: b.framing_error,
+                    overrun: b.overrun,
+                })
+                .collect(),
+        }
+    }
+}

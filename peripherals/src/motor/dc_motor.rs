@@ -257,6 +257,48 @@ impl DcMotor {
     }
 }
 
+impl DcMotor {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::DcMotorState {
+        let p = &self.p;
+        crate::state::DcMotorState {
+            r_ohm: p.r_ohm,
+            l_h: p.l_h,
+            ke_v_s_rad: p.ke_v_s_rad,
+            j_kg_m2: p.j_kg_m2,
+            b_nm_s_rad: p.b_nm_s_rad,
+            coulomb_nm: p.coulomb_nm,
+            gear_ratio: p.gear_ratio,
+            wheel_radius_mm: p.wheel_radius_mm,
+            diode_v: p.diode_v,
+            current_a: self.i_a,
+            speed_rad_s: self.w_rad_s,
+            travel_mm: self.travel_mm,
+        }
+    }
+
+    /// The motor from a saved state.
+    pub fn from_state(s: &crate::state::DcMotorState) -> Self {
+        DcMotor {
+            p: MotorParams {
+                r_ohm: s.r_ohm,
+                l_h: s.l_h,
+                ke_v_s_rad: s.ke_v_s_rad,
+                j_kg_m2: s.j_kg_m2,
+                b_nm_s_rad: s.b_nm_s_rad,
+                coulomb_nm: s.coulomb_nm,
+                gear_ratio: s.gear_ratio,
+                wheel_radius_mm: s.wheel_radius_mm,
+                diode_v: s.diode_v,
+            },
+            i_a: s.current_a,
+            w_rad_s: s.speed_rad_s,
+            travel_mm: s.travel_mm,
+            memo: ExpMemo::default(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -184,3 +184,21 @@ impl Device for MotorDriver {
         false
     }
 }
+
+impl MotorDriver {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::MotorDriverState {
+        crate::state::MotorDriverState {
+            regs: self.regs,
+            channels: [self.channels[0].state(), self.channels[1].state()],
+        }
+    }
+
+    /// The driver from a saved state.
+    pub fn from_state(s: &crate::state::MotorDriverState) -> Self {
+        MotorDriver {
+            regs: s.regs,
+            channels: s.channels.clone().map(|c| MotorChannel::from_state(&c)),
+        }
+    }
+}

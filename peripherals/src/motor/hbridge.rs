@@ -79,6 +79,13 @@ impl HBridge {
     }
 }
 
+impl HBridge {
+    /// A bridge that has refused `faults` shoot-through attempts (a saved state).
+    pub fn with_faults(faults: u64) -> Self {
+        HBridge { faults }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

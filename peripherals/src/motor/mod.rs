@@ -213,3 +213,44 @@ impl MotorChannel {
         &self.pwm
     }
 }
+
+impl MotorChannel {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::MotorChannelState {
+        use crate::state::DriveModeName;
+        crate::state::MotorChannelState {
+            pwm_step_t: self.pwm.step_t,
+            pwm_steps: self.pwm.steps,
+            bridge_faults: self.bridge.faults(),
+            motor: self.motor.state(),
+            mode: match self.mode {
+                DriveMode::Coast => DriveModeName::Coast,
+                DriveMode::Forward => DriveModeName::Forward,
+                DriveMode::Reverse => DriveModeName::Reverse,
+                DriveMode::Brake => DriveModeName::Brake,
+            },
+            level: self.level,
+            supply_v: self.supply_v,
+            now_t: self.now_t,
+        }
+    }
+
+    /// The channel from a saved state.
+    pub fn from_state(s: &crate::state::MotorChannelState) -> Self {
+        use crate::state::DriveModeName;
+        MotorChannel {
+            pwm: Pwm { step_t: s.pwm_step_t, steps: s.pwm_steps },
+            bridge: HBridge::with_faults(s.bridge_faults),
+            motor: DcMotor::from_state(&s.motor),
+            mode: match s.mode {
+                DriveModeName::Coast => DriveMode::Coast,
+                DriveModeName::Forward => DriveMode::Forward,
+                DriveModeName::Reverse => DriveMode::Reverse,
+                DriveModeName::Brake => DriveMode::Brake,
+            },
+            level: s.level,
+            supply_v: s.supply_v,
+            now_t: s.now_t,
+        }
+    }
+}

@@ -67,3 +67,15 @@ impl DwarfMotor {
         self.channel.wheel_speed_mm_s()
     }
 }
+
+impl DwarfMotor {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::DwarfMotorState {
+        crate::state::DwarfMotorState { channel: self.channel.state(), nibble: self.nibble }
+    }
+
+    /// The driver from a saved state.
+    pub fn from_state(s: &crate::state::DwarfMotorState) -> Self {
+        DwarfMotor { channel: MotorChannel::from_state(&s.channel), nibble: s.nibble }
+    }
+}

@@ -281,3 +281,144 @@ impl Device for Sonar {
         ctrl::IE.get(self.ctrl) == 1 && status::DONE.get(self.status) == 1
     }
 }
+
+impl SonarSet {
+    /// The name in a saved state.
+    pub fn state(self) -> crate::state::SonarSetName {
+        match self {
+            SonarSet::Forward => crate::state::SonarSetName::Forward,
+            SonarSet::FrontLeft => crate::state::SonarSetName::FrontLeft,
+            SonarSet::FrontRight => crate::state::SonarSetName::FrontRight,
+        }
+    }
+
+    /// The set a saved name names.
+    pub fn from_state(s: crate::state::SonarSetName) -> Self {
+        match s {
+            crate::state::SonarSetName::Forward => SonarSet::Forward,
+            crate::state::SonarSetName::FrontLeft => SonarSet::FrontLeft,
+            crate::state::SonarSetName::FrontRight => SonarSet::FrontRight,
+        }
+    }
+}
+
+impl EchoProfile {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::EchoProfileState {
+        crate::state::EchoProfileState {
+            echoes: self
+                .echoes
+                .iter()
+                .map(|e| crate::state::EchoState {
+                    range_mm: e.range_mm,
+                    amplitude_mv: e.amplitude_mv,
+                })
+                .collect(),
+        }
+    }
+
+    /// The profile from a saved state.
+    pub fn from_state(s: &crate::state::EchoProfileState) -> Self {
+        EchoProfile {
+            echoes: s
+                .echoes
+                .iter()
+                .map(|e| Echo { range_mm: e.range_mm, amplitude_mv: e.amplitude_mv })
+                .collect(),
+        }
+    }
+}
+
+impl FrontEnd {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::FrontEndState {
+        crate::state::FrontEndState {
+            burst_cycles: self.burst_cycles,
+            tick_t: self.tick_t,
+            timeout_ticks: self.timeout_ticks,
+            v0_mv: self.v0_mv,
+            vmin_mv: self.vmin_mv,
+            tau_us: self.tau_us,
+            crosstalk_mv: self.crosstalk_mv,
+            ring_tau_us: self.ring_tau_us,
+            rise_us: self.rise_us,
+            noise_rms_mv: self.noise_rms_mv,
+            vsat_mv: self.vsat_mv,
+        }
+    }
+
+    /// The front end from a saved state.
+    pub fn from_state(s: &crate::state::FrontEndState) -> Self {
+        FrontEnd {
+            burst_cycles: s.burst_cycles,
+            tick_t: s.tick_t,
+            timeout_ticks: s.timeout_ticks,
+            v0_mv: s.v0_mv,
+            vmin_mv: s.vmin_mv,
+            tau_us: s.tau_us,
+            crosstalk_mv: s.crosstalk_mv,
+            ring_tau_us: s.ring_tau_us,
+            rise_us: s.rise_us,
+            noise_rms_mv: s.noise_rms_mv,
+            vsat_mv: s.vsat_mv,
+        }
+    }
+}
+
+impl PingRecord {
+    fn state(&self) -> crate::state::SonarPingState {
+        crate::state::SonarPingState {
+            set: self.set.state(),
+            start_t: self.start_t,
+            burst_end_t: self.burst_end_t,
+            hold_min: self.hold_min,
+            count: self.count,
+            timed_out: self.timed_out,
+            done_t: self.done_t,
+        }
+    }
+
+    fn from_state(s: &crate::state::SonarPingState) -> Self {
+        PingRecord {
+            set: SonarSet::from_state(s.set),
+            start_t: s.start_t,
+            burst_end_t: s.burst_end_t,
+            hold_min: s.hold_min,
+            count: s.count,
+            timed_out: s.timed_out,
+            done_t: s.done_t,
+        }
+    }
+}
+
+impl Sonar {
+    /// The saved state (`docs/snapshots.md`).
+    pub fn state(&self) -> crate::state::SonarState {
+        crate::state::SonarState {
+            front_end: self.fe.state(),
+            ctrl: self.ctrl,
+            status: self.status,
+            range: self.range,
+            now_t: self.now_t,
+            active: self.active.as_ref().map(PingRecord::state),
+            last: self.last.as_ref().map(PingRecord::state),
+            profiles: self.profiles.clone().map(|p| p.state()),
+            noise: self.noise.clone(),
+        }
+    }
+
+    /// The controller from a saved state.
+    pub fn from_state(s: &crate::state::SonarState) -> Self {
+        Sonar {
+            fe: FrontEnd::from_state(&s.front_end),
+            ctrl: s.ctrl,
+            status: s.status,
+            range: s.range,
+            now_t: s.now_t,
+            active: s.active.as_ref().map(PingRecord::from_state),
+            last: s.last.as_ref().map(PingRecord::from_state),
+            profiles: s.profiles.clone().map(|p| EchoProfile::from_state(&p)),
+            noise: s.noise.clone(),
+        }
+    }
+}

@@ -202,6 +202,18 @@ impl Z80 {
         self.last_kind
     }
 
+    /// Q of the previous instruction (the value SCF and CCF read), for saving the CPU.
+    pub fn last_q(&self) -> u8 {
+        self.last_q
+    }
+
+    /// Restores the state outside [`Registers`]: Q of the previous instruction and what the
+    /// last step did (a snapshot being loaded).
+    pub fn restore_last(&mut self, last_q: u8, last_step: Option<StepKind>) {
+        self.last_q = last_q;
+        self.last_kind = last_step;
+    }
+
     /// Runs one instruction, one interrupt acceptance or one HALT M1 cycle; returns its
     /// T-states.
     pub fn step<B: Bus>(&mut self, bus: &mut B) -> u32 {

@@ -2,9 +2,20 @@
 //! logs) saved to a versioned file and restored, so that running T1 + T2 equals running T1,
 //! saving, loading and running T2, bit for bit.
 //!
-//! Format: JSON (floats written so that they read back to the same bits), an object
-//! `{"format": "robo80-snapshot", "version": 1, "sim": {...}}`. A file of another format or
+//! The file is a contract, documented field by field in `docs/snapshots.md` (checked against
+//! the code by `tests/snapshot_doc.rs`): JSON (floats written so that they read back to the
+//! same bits) of the [`schema`] types, an object `{"format": "robo80-snapshot", "version": 2,
+//! "sim": {...}}`. The schema is not the internal state: [`convert`] maps one to the other, so
+//! renaming an internal field never changes the file. A golden snapshot
+//! (`emu/tests/golden/`) must still load and continue exactly as a fresh run does.
+//!
+//! A loaded snapshot is untrusted input: its size is bounded ([`crate::limits::SNAPSHOT`]),
+//! every index, length, clock and geometry is checked, and a refusal names the field by its
+//! path in the file (`sim.robots[0].board.learning.ram: ...`). A file of another format or
 //! version is refused with an error that says which, never half-loaded.
+
+pub mod convert;
+pub mod schema;
 
 use crate::board::memory::{RAM_SIZE, ROM_SIZE};
 use crate::board::{LearningRobot, SevenDwarf};
@@ -12,30 +23,32 @@ use crate::scenario::RobotKind;
 use crate::sim::{Machine, Sim, IR_LOG_BITS, QUANTUM_T};
 use crate::time::Tstates;
 use crate::world::{GilbertElliott, Target, World};
-use serde::{Deserialize, Serialize};
+use schema::{BoardState, SimState, SnapshotFile};
+use serde::Deserialize;
 use std::path::Path;
 
 /// The `format` field of every snapshot.
 pub const FORMAT: &str = "robo80-snapshot";
-/// The layout version this build writes and reads.
-pub const VERSION: u32 = 1;
 
-#[derive(Serialize)]
-struct Out<'a> {
-    format: &'static str,
-    version: u32,
-    sim: &'a Sim,
-}
+/// The schema version this build writes and reads.
+///
+/// **Bump rule.** Bump it (and say so in `docs/snapshots.md`) for any change that makes a file
+/// written by one build mean something else to, or fail to load in, the other: a field of
+/// [`schema`] or [`robo80_peripherals::state`] added, removed, renamed or retyped; a unit or a
+/// meaning changed; an enum variant added or removed. No bump for a change of the internal
+/// types alone (only [`convert`] changes), nor for a change of the emulation that leaves the
+/// file's meaning alone (then the golden snapshot is made again, see `docs/snapshots.md`).
+/// Older versions are not migrated: a file of any other version is refused with an error
+/// naming the version found and the one supported ([`SnapshotError::Version`]); snapshots
+/// are for resuming runs of the same build, the scenario and seed make any run again.
+///
+/// History: 1 = serde of the internal types (up to December 2026); 2 = this schema.
+pub const VERSION: u32 = 2;
 
 #[derive(Deserialize)]
 struct Header {
     format: String,
     version: u32,
-}
-
-#[derive(Deserialize)]
-struct In {
-    sim: Sim,
 }
 
 /// A snapshot that cannot be written or read.
@@ -45,7 +58,10 @@ pub enum SnapshotError {
     Io { path: String, err: std::io::Error },
     #[error("not a robo80 snapshot ({0})")]
     NotASnapshot(String),
-    #[error("snapshot version {found}, this robo80 reads version {VERSION}")]
+    #[error(
+        "snapshot version {found}, this robo80 reads version {VERSION} only (no migration: \
+         make the run again from its scenario and seed)"
+    )]
     Version { found: u32 },
     #[error("damaged snapshot: {0}")]
     Damaged(String),
@@ -54,10 +70,15 @@ pub enum SnapshotError {
     Invalid(String),
 }
 
+/// The simulation as a snapshot file's schema.
+pub fn to_file(sim: &Sim) -> SnapshotFile {
+    SnapshotFile { format: FORMAT.into(), version: VERSION, sim: convert::sim_state(sim) }
+}
+
 /// The simulation as snapshot bytes.
 pub fn to_bytes(sim: &Sim) -> Vec<u8> {
     // Serialising plain data into memory cannot fail.
-    serde_json::to_vec(&Out { format: FORMAT, version: VERSION, sim }).unwrap_or_default()
+    serde_json::to_vec(&to_file(sim)).unwrap_or_default()
 }
 
 /// A simulation from snapshot bytes.
@@ -70,60 +91,52 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Sim, SnapshotError> {
     if header.version != VERSION {
         return Err(SnapshotError::Version { found: header.version });
     }
-    let doc: serde_json::Value =
-        serde_json::from_slice(bytes).map_err(|e| SnapshotError::Damaged(e.to_string()))?;
-    check_device_clocks(&doc).map_err(SnapshotError::Invalid)?;
-    let input: In =
-        serde_json::from_value(doc).map_err(|e| SnapshotError::Damaged(e.to_string()))?;
-    check(&input.sim).map_err(SnapshotError::Invalid)?;
-    Ok(input.sim)
+    // A value of the wrong type or range is named by its path in the file.
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let file: SnapshotFile = serde_path_to_error::deserialize(&mut de)
+        .map_err(|e| SnapshotError::Damaged(format!("{}: {}", e.path(), e.inner())))?;
+    check_device_clocks(&file.sim).map_err(SnapshotError::Invalid)?;
+    let sim = convert::sim(&file.sim).map_err(SnapshotError::Invalid)?;
+    check(&sim).map_err(SnapshotError::Invalid)?;
+    Ok(sim)
 }
 
-/// Device clocks (private fields of the peripherals, so checked on the JSON): every `now_t`
-/// inside a robot's machine at most [`MAX_CLOCK_LEAD_T`] past `sim.now`, and a Dwarf's sonar
-/// cycle count no further than its clock allows. A clock in the far future would make a
-/// device catch up forever.
-fn check_device_clocks(doc: &serde_json::Value) -> Result<(), String> {
-    use serde_json::Value;
-    let Some(now) = doc.pointer("/sim/now").and_then(Value::as_u64) else { return Ok(()) };
-    let limit = now.saturating_add(MAX_CLOCK_LEAD_T);
-    fn walk(v: &Value, at: &mut String, limit: u64) -> Result<(), String> {
-        match v {
-            Value::Object(m) => {
-                for (k, x) in m {
-                    let len = at.len();
-                    at.push('.');
-                    at.push_str(k);
-                    let bad = match (k.as_str(), x.as_u64()) {
-                        ("now_t", Some(t)) => t > limit,
-                        ("cycle", Some(c)) => c > limit / robo80_peripherals::dwarf::CYCLE_T + 2,
-                        _ => false,
-                    };
-                    if bad {
-                        return Err(format!(
-                            "{at}: {x} is beyond sim.now + {MAX_CLOCK_LEAD_T} T-states"
-                        ));
-                    }
-                    walk(x, at, limit)?;
-                    at.truncate(len);
-                }
-            }
-            Value::Array(a) if a.len() <= 16 => {
-                for (i, x) in a.iter().enumerate() {
-                    let len = at.len();
-                    at.push_str(&format!("[{i}]"));
-                    walk(x, at, limit)?;
-                    at.truncate(len);
-                }
-            }
-            _ => {}
+/// Device clocks: every device's `now_t` at most [`MAX_CLOCK_LEAD_T`] past `sim.now_t`, and a
+/// Dwarf's sonar cycle count no further than its clock allows. A clock in the far future
+/// would make a device catch up forever.
+fn check_device_clocks(s: &SimState) -> Result<(), String> {
+    let limit = s.now_t.saturating_add(MAX_CLOCK_LEAD_T);
+    let late = |at: String, t: u64| {
+        if t > limit {
+            Err(format!("{at}: {t} is beyond sim.now_t + {MAX_CLOCK_LEAD_T} T-states"))
+        } else {
+            Ok(())
         }
-        Ok(())
-    }
-    let Some(robots) = doc.pointer("/sim/robots").and_then(Value::as_array) else { return Ok(()) };
-    for (i, r) in robots.iter().enumerate() {
-        if let Some(m) = r.get("machine") {
-            walk(m, &mut format!("sim.robots[{i}].machine"), limit)?;
+    };
+    for (i, r) in s.robots.iter().enumerate() {
+        match &r.board {
+            BoardState::Learning(l) => {
+                let at = format!("sim.robots[{i}].board.learning");
+                late(format!("{at}.timer.now_t"), l.timer.now_t)?;
+                late(format!("{at}.sonar.now_t"), l.sonar.now_t)?;
+                late(format!("{at}.ir.now_t"), l.ir.now_t)?;
+                for (k, c) in l.motors.channels.iter().enumerate() {
+                    late(format!("{at}.motors.channels[{k}].now_t"), c.now_t)?;
+                }
+            }
+            BoardState::Dwarf(d) => {
+                let at = format!("sim.robots[{i}].board.dwarf");
+                late(format!("{at}.sonar.now_t"), d.sonar.now_t)?;
+                late(format!("{at}.left.channel.now_t"), d.left.channel.now_t)?;
+                late(format!("{at}.right.channel.now_t"), d.right.channel.now_t)?;
+                let cycles = limit / robo80_peripherals::dwarf::CYCLE_T + 2;
+                if d.sonar.cycle > cycles {
+                    return Err(format!(
+                        "{at}.sonar.cycle: {} is beyond sim.now_t + {MAX_CLOCK_LEAD_T} T-states",
+                        d.sonar.cycle
+                    ));
+                }
+            }
         }
     }
     Ok(())
@@ -171,13 +184,13 @@ fn check(sim: &Sim) -> Result<(), String> {
     }
     if sim.now.0 > MAX_NOW_T {
         return fail(
-            "sim.now".into(),
+            "sim.now_t".into(),
             format!("{} T-states is beyond the limit of {MAX_NOW_T}", sim.now.0),
         );
     }
     if sim.world.robots.len() != n {
         return fail(
-            "sim.world.robots".into(),
+            "sim.world.bodies".into(),
             format!("{} bodies for {n} robots in sim.robots", sim.world.robots.len()),
         );
     }
@@ -186,23 +199,17 @@ fn check(sim: &Sim) -> Result<(), String> {
         let at = format!("sim.robots[{i}]");
         let (kind, sets) = match &r.machine {
             Machine::Learning(m) => {
-                check_learner(m, sim.now, &format!("{at}.machine.Learning"))?;
+                check_learner(m, sim.now, &format!("{at}.board.learning"))?;
                 (RobotKind::Learning, 3)
             }
             Machine::Dwarf(d) => {
-                check_dwarf(d, sim.now, &format!("{at}.machine.Dwarf"))?;
+                check_dwarf(d, sim.now, &format!("{at}.board.dwarf"))?;
                 (RobotKind::Dwarf, 2)
             }
         };
-        if r.kind != kind {
-            return fail(
-                format!("{at}.kind"),
-                format!("{:?} robot with a {kind:?} machine", r.kind),
-            );
-        }
         if sim.world.robots[i].chassis != kind.chassis() {
             return fail(
-                format!("sim.world.robots[{i}].chassis"),
+                format!("sim.world.bodies[{i}].chassis"),
                 format!("not the {kind:?} robot's chassis ({:?})", kind.chassis()),
             );
         }
@@ -250,7 +257,7 @@ fn check(sim: &Sim) -> Result<(), String> {
         if l.tx == l.rx {
             return fail(format!("sim.links[{i}].rx"), "a link from a robot to itself".into());
         }
-        check_loss(&l.loss, &format!("sim.links[{i}].loss"))?;
+        check_loss(&l.loss, &format!("sim.links[{i}]"))?;
     }
     for (list, pings) in [("pings", &sim.pings), ("new_pings", &sim.new_pings)] {
         if pings.len() > MAX_PINGS_PER_ROBOT * n {
@@ -271,7 +278,7 @@ fn check(sim: &Sim) -> Result<(), String> {
             if !ok {
                 return fail(
                     format!("sim.{list}[{k}]"),
-                    "expected an existing robot, a time not after sim.now, a place in the world and a beam of 0 to 360 degrees".into(),
+                    "expected an existing robot, a time not after sim.now_t, a place in the world and a beam of 0 to 360 degrees".into(),
                 );
             }
         }
@@ -295,7 +302,7 @@ fn check(sim: &Sim) -> Result<(), String> {
     let s = &sim.sonar_params;
     if !(1..=MAX_RAYS).contains(&s.rays) {
         return fail(
-            "sim.sonar_params.rays".into(),
+            "sim.sonar_model.rays".into(),
             format!("{} rays, expected 1 to {MAX_RAYS}", s.rays),
         );
     }
@@ -308,7 +315,7 @@ fn check(sim: &Sim) -> Result<(), String> {
     for (name, v) in sonar_floats {
         if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
             return fail(
-                format!("sim.sonar_params.{name}"),
+                format!("sim.sonar_model.{name}"),
                 format!("{v} is not a finite number from 0 to 1e6"),
             );
         }
@@ -316,7 +323,10 @@ fn check(sim: &Sim) -> Result<(), String> {
     let p = &sim.ir_params;
     for (name, v) in [("led_count", p.led_count), ("photodiode_count", p.photodiode_count)] {
         if !(1..=MAX_RING).contains(&v) {
-            return fail(format!("sim.ir_params.{name}"), format!("{v}, expected 1 to {MAX_RING}"));
+            return fail(
+                format!("sim.infrared_model.{name}"),
+                format!("{v}, expected 1 to {MAX_RING}"),
+            );
         }
     }
     let ir_floats = [
@@ -333,28 +343,28 @@ fn check(sim: &Sim) -> Result<(), String> {
     for (name, v) in ir_floats {
         if !(v.is_finite() && v > 0.0 && v <= 1e6) {
             return fail(
-                format!("sim.ir_params.{name}"),
+                format!("sim.infrared_model.{name}"),
                 format!("{v} is not a positive number up to 1e6"),
             );
         }
     }
     if !(1..=MAX_THREADS).contains(&sim.options.threads) {
         return fail(
-            "sim.options.threads".into(),
+            "sim.threads".into(),
             format!("{}, expected 1 to {MAX_THREADS}", sim.options.threads),
         );
     }
     let period = sim.options.record_period_t;
     if !(QUANTUM_T..=MAX_NOW_T).contains(&period) {
         return fail(
-            "sim.options.record_period_t".into(),
+            "sim.record_period_t".into(),
             format!("{period} T-states, expected {QUANTUM_T} (one quantum) to {MAX_NOW_T}"),
         );
     }
     if sim.next_record_t > sim.now.0 + period {
         return fail(
             "sim.next_record_t".into(),
-            "more than one record period ahead of sim.now".into(),
+            "more than one record period ahead of sim.now_t".into(),
         );
     }
     Ok(())
@@ -376,7 +386,7 @@ fn check_world(w: &World) -> Result<(), String> {
         }
     }
     for (i, b) in w.robots.iter().enumerate() {
-        let at = format!("sim.world.robots[{i}]");
+        let at = format!("sim.world.bodies[{i}]");
         if b.arena >= w.arenas.len() {
             return Err(format!(
                 "{at}.arena: arena {} does not exist ({} arenas)",
@@ -404,7 +414,7 @@ fn check_world(w: &World) -> Result<(), String> {
         let bound = crate::scenario::MAX_COORD_MM;
         if !(p.x_mm.abs() <= bound && p.y_mm.abs() <= bound && p.heading_rad.abs() <= 1e6) {
             return Err(format!(
-                "{at}.pose: expected coordinates within {bound} mm and a finite heading"
+                "{at}.x_mm, y_mm, heading_rad: expected coordinates within {bound} mm and a finite heading"
             ));
         }
         let things = w.arenas.len() + w.obstacles.len() + w.robots.len();
@@ -429,7 +439,7 @@ fn check_world(w: &World) -> Result<(), String> {
         }
         if !w.arenas[b.arena].contains_obb(&b.footprint()) {
             return Err(format!(
-                "{at}.pose: the robot's footprint crosses the wall of arena {}",
+                "{at}.x_mm, y_mm: the robot's footprint crosses the wall of arena {}",
                 b.arena
             ));
         }
@@ -453,7 +463,7 @@ fn check_loss(g: &GilbertElliott, at: &str) -> Result<(), String> {
 fn check_clock(t: Tstates, now: Tstates, at: &str) -> Result<(), String> {
     if t.0 > now.0 + MAX_CLOCK_LEAD_T || t.0 + MAX_CLOCK_LEAD_T < now.0 {
         return Err(format!(
-            "{at}: T-state {} is more than {MAX_CLOCK_LEAD_T} from sim.now ({})",
+            "{at}: T-state {} is more than {MAX_CLOCK_LEAD_T} from sim.now_t ({})",
             t.0, now.0
         ));
     }
@@ -464,15 +474,15 @@ fn check_learner(m: &LearningRobot, now: Tstates, at: &str) -> Result<(), String
     check_clock(m.cpu.t, now, &format!("{at}.cpu.t"))?;
     let (rom, ram) = m.hw.memory_sizes();
     if rom != ROM_SIZE {
-        return Err(format!("{at}.hw.rom: {rom} bytes, the board's ROM has {ROM_SIZE}"));
+        return Err(format!("{at}.rom: {rom} bytes, the board's ROM has {ROM_SIZE}"));
     }
     if ram != RAM_SIZE {
-        return Err(format!("{at}.hw.ram: {ram} bytes, the board's RAM has {RAM_SIZE}"));
+        return Err(format!("{at}.ram: {ram} bytes, the board's RAM has {RAM_SIZE}"));
     }
-    m.hw.check_state().map_err(|(field, why)| format!("{at}.hw.{field}: {why}"))
+    m.hw.check_state().map_err(|(field, why)| format!("{at}.{field}: {why}"))
 }
 
 fn check_dwarf(d: &SevenDwarf, now: Tstates, at: &str) -> Result<(), String> {
-    check_clock(d.now(), now, &format!("{at}.now"))?;
+    check_clock(d.now(), now, &format!("{at}.now_t"))?;
     d.check_state().map_err(|(field, why)| format!("{at}.{field}: {why}"))
 }
