@@ -827,13 +827,6 @@ impl Surroundings for WorldView<'_> {
             self.params,
             &mut self.scratch,
         );
-        self.sent.push(Ping {
-            robot: self.body,
-            t0: t.0,
-            origin,
-            axis_rad,
-            beam_width_deg: tr.beam_width_deg,
-        });
         EchoProfile {
             echoes: self
                 .scratch
@@ -844,5 +837,18 @@ impl Surroundings for WorldView<'_> {
                 })
                 .collect(),
         }
+    }
+
+    fn ping(&mut self, set: SonarSet, t: Tstates) {
+        let Some(k) = self.sets.iter().position(|s| *s == set) else { return };
+        let Some(tr) = self.transducers.get(k) else { return };
+        let pose = self.world.robots[self.body].pose;
+        self.sent.push(Ping {
+            robot: self.body,
+            t0: t.0,
+            origin: pose.to_world(tr.position_mm),
+            axis_rad: pose.heading_rad + tr.angle_rad,
+            beam_width_deg: tr.beam_width_deg,
+        });
     }
 }

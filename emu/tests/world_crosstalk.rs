@@ -78,3 +78,46 @@ fn the_receivers_beam_pattern_and_a_wall_between_count() {
     // Sanity of the constant: 343 m/s at 8 MHz is 0.042875 mm per T-state.
     assert!((SOUND_MM_PER_T - 0.042875).abs() < 1e-12);
 }
+
+/// Two Seven Dwarfs standing still (mode 15) in a 4 m room, robot 1 placed so that its right
+/// pair and robot 0's left pair face each other along one line, 400 mm apart: robot 0 at the
+/// origin heading 0 has its left pair at (100, 35) facing 45 degrees; the point 400 mm along
+/// that axis is (382.84, 317.84); robot 1 heading 270 degrees has its right pair at body
+/// (100, -35) = world offset (-35, -100), facing 225 degrees, back along the line.
+fn facing_dwarfs(second_mode: u8) -> robo80_emu::sim::Sim {
+    use robo80_emu::scenario::Scenario;
+    use robo80_emu::sim::{Sim, SimOptions};
+    let s = 400.0 / std::f64::consts::SQRT_2;
+    let (bx, by) = (100.0 + s + 35.0, 35.0 + s + 100.0);
+    let toml = format!(
+        "seed = 5\nduration_s = 1.0\n[[arena]]\nshape = \"rect\"\nsize_x_mm = 4000.0\nsize_y_mm = 4000.0\n\
+         [[robot]]\nkind = \"dwarf\"\nmode = 15\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n\
+         [[robot]]\nkind = \"dwarf\"\nmode = {second_mode}\nx_mm = {bx:?}\ny_mm = {by:?}\nheading_deg = 270.0\narena = 0\n"
+    );
+    let sc = Scenario::parse(&toml, "facing.toml").unwrap();
+    let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
+    sim.run_until(robo80_emu::time::Tstates::from_ms(500), |_| {});
+    sim
+}
+
+fn dwarf_ranges(sim: &robo80_emu::sim::Sim, r: usize) -> [Option<f64>; 2] {
+    match &sim.robots[r].machine {
+        robo80_emu::sim::Machine::Dwarf(d) => d.sonar.ranges_mm(),
+        _ => panic!("robot {r} is not a Dwarf"),
+    }
+}
+
+#[test]
+fn two_dwarfs_pinging_in_lockstep_hear_each_other() {
+    // Every Dwarf pings at the same T-states (c * 25 ms). Each pair then hears the other's
+    // pulse after the one-way flight, 400 mm / 0.343 mm/us = 1.166 ms, which its round-trip
+    // timer reads as 200 mm (range code 2: 150-219 mm), well before the echo of the other
+    // robot's body (about 400 mm, code 5).
+    let sim = facing_dwarfs(15);
+    for (robot, pair) in [(0usize, 0usize), (1, 1)] {
+        let r = dwarf_ranges(&sim, robot)[pair].expect("the facing pair hears something");
+        // The latch follows the pulse's arrival by the front end's rise time: a few mm.
+        assert!((200.0..215.0).contains(&r), "robot {robot} pair {pair}: {r} mm");
+        assert_eq!(robo80_peripherals::dwarf::range_code(Some(r)), 2);
+    }
+}

@@ -86,12 +86,23 @@ impl SevenDwarf {
     /// hear at the cycle's ping, the sensor bits and switches address the EEPROM, and the
     /// motors take its data.
     pub fn run_until<S: Surroundings>(&mut self, until: Tstates, env: &mut S) {
+        // Both pairs ping at every cycle start (c * CYCLE_T): tell the world in the call that
+        // covers that T-state, [now, until), so other robots hear the pings from then on
+        // (the echo profile is asked for at the latch, LATCH_OFFSET_T later, by when every
+        // robot's pings of that cycle are known: lockstep Dwarfs hear each other).
+        let mut ping_t = self.now.0.div_ceil(CYCLE_T).saturating_mul(CYCLE_T);
+        while ping_t < until.0 {
+            for set in DWARF_SETS {
+                env.ping(set, Tstates(ping_t));
+            }
+            ping_t = ping_t.saturating_add(CYCLE_T);
+        }
         while let Some(latch_t) = self.sonar.next_event_t() {
             if latch_t > until.0 {
                 break;
             }
             let ping_t = Tstates(latch_t - latch_t % CYCLE_T);
-            for (pair, set) in [(0, SonarSet::FrontLeft), (1, SonarSet::FrontRight)] {
+            for (pair, set) in DWARF_SETS.into_iter().enumerate() {
                 // An invalid profile from the world keeps the last one.
                 let _ = self.sonar.set_echo_profile(pair, env.echo_profile(set, ping_t));
             }

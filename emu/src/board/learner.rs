@@ -312,6 +312,7 @@ impl LearnerHardware {
             && sonar_regs::ctrl::START.get(value) == 1
         {
             if let Some(set) = SonarSet::from_index(sonar_regs::ctrl::SET.get(value)) {
+                env.ping(set, Tstates(t));
                 let profile = env.echo_profile(set, Tstates(t));
                 // An invalid profile from the world keeps the old one.
                 let _ = self.sonar.set_echo_profile(set, profile);

@@ -81,6 +81,11 @@ pub trait Board {
 pub trait Surroundings {
     /// The echoes sonar set `set` hears from a ping starting at `t`.
     fn echo_profile(&mut self, set: SonarSet, t: Tstates) -> EchoProfile;
+
+    /// Set `set` starts a ping at `t` (in the quantum under way): other robots can hear it
+    /// (cross-talk, [`crate::world::crosstalk`]). A board calls it once per ping, at the
+    /// ping's own time, whenever it asks for the echo profile.
+    fn ping(&mut self, _set: SonarSet, _t: Tstates) {}
 }
 
 /// Open space: no echo ever comes back.

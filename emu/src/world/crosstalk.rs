@@ -23,13 +23,21 @@
 //! from one transmitter to the other receiver runs 135 degrees off both axes, where the beam
 //! is over 100 dB down; what is left is the echo of one pair's ping in the other, not done).
 //!
-//! Lockstep: the robots run a quantum (0.4 ms) independently, so a set hears only pings sent
-//! in earlier quanta. A pulse from a ping that starts up to one quantum before the listener's
-//! and arrives within its window is therefore heard only if the ping fell in an earlier
-//! quantum; pings that start after the listener's ping started are never heard (the echo
-//! profile is fixed when a ping starts). The bound: pings starting less than 3,200 T (0.4 ms,
-//! 69 mm of apparent range) before the listener's may be missed, and any ping starting within
-//! its listening window (up to its 6.3 ms time-out) is missed.
+//! Lockstep: the robots run a quantum (0.4 ms) independently, so a ping a board announces
+//! ([`crate::board::Surroundings::ping`], at the ping's own T-state) is audible to the others
+//! from the next quantum on. What that costs depends on when a board asks for its echoes:
+//! - A Seven Dwarf pings both pairs at every cycle start and asks for the echoes at the latch,
+//!   3.04 ms later: by then every robot's pings of that cycle are known, so Dwarfs pinging in
+//!   lockstep hear each other's pulses exactly (tested: two Dwarfs facing each other).
+//! - A learning robot's set fixes its echoes when its ping starts (the firmware may read the
+//!   latch at any time). A pulse from a ping that starts up to one quantum before the
+//!   listener's and arrives within its window is therefore heard only if the ping fell in an
+//!   earlier quantum; pings that start after the listener's ping started are never heard.
+//!   The bound: pings starting less than 3,200 T (0.4 ms, 69 mm of apparent range) before the
+//!   listener's may be missed, and any ping starting within its listening window (up to its
+//!   6.3 ms time-out) is missed. (Hearing those would need the set's latch to be recomputed as
+//!   pulses arrive: a pulse from a robot more than 137 mm away arrives after the quantum it was
+//!   sent in ends, so it could be added then, exactly. Not done.)
 
 use glam::DVec2;
 
