@@ -72,3 +72,35 @@ fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
         assert!(rho > 0.6, "mode {mode}: {rho}");
     }
 }
+
+#[test]
+fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
+    // Leader: mode 0 (avoid) wandering the ellipse; follower: mode 1, starting 350 mm behind.
+    // Following range: the pairs see 500 mm from the nose, which stands 100 mm ahead of the
+    // centre, and the leader's body reaches about 65 mm from its centre: centres within 600 mm
+    // leave the leader inside that range. "Most of the time" (issue 8): more than half of the
+    // 100 ms pose samples of ten minutes.
+    let toml = format!(
+        "seed = 5\nduration_s = 600.0\n{ELLIPSE}{}{}",
+        dwarf(0, 100.0, 0.0, 0.0),
+        dwarf(1, -250.0, 0.0, 0.0)
+    );
+    let sim = run(&toml, 600);
+    let (leader, follower) = (track(&sim, 0), track(&sim, 1));
+    let n = leader.len().min(follower.len());
+    let within = (0..n)
+        .filter(|&i| {
+            let (a, b) = (leader[i], follower[i]);
+            ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 600.0
+        })
+        .count();
+    let share = within as f64 / n as f64;
+    let s = sim.summary();
+    let (led_m, fol_m) = (s.robots[0].distance_mm / 1000.0, s.robots[1].distance_mm / 1000.0);
+    println!("follow, 600 s: within 600 mm {:.1} % of the time; leader {led_m:.0} m, follower {fol_m:.0} m", 100.0 * share);
+    // The leader really moves (a follower next to a parked Dwarf proves nothing)...
+    assert!(led_m > 100.0, "leader drove {led_m} m");
+    // ...and the follower keeps up with it most of the time, moving itself.
+    assert!(fol_m > 30.0, "follower drove {fol_m} m");
+    assert!(share > 0.5, "within following range {share}");
+}
