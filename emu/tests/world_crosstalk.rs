@@ -81,18 +81,21 @@ fn the_receivers_beam_pattern_and_a_wall_between_count() {
 
 /// Two Seven Dwarfs standing still (mode 15) in a 4 m room, robot 1 placed so that its right
 /// pair and robot 0's left pair face each other along one line, 400 mm apart: robot 0 at the
-/// origin heading 0 has its left pair at (100, 35) facing 45 degrees; the point 400 mm along
-/// that axis is (382.84, 317.84); robot 1 heading 270 degrees has its right pair at body
-/// (100, -35) = world offset (-35, -100), facing 225 degrees, back along the line.
+/// origin heading 0 has its left pair at body (100, 35) looking `a` = DWARF_PAIR_AXIS_DEG to
+/// the left; robot 1, heading 180 + 2a degrees, has its right pair (body (100, -35), looking
+/// `a` to the right) 400 mm along that line, looking back along it.
 fn facing_dwarfs(second_mode: u8) -> robo80_emu::sim::Sim {
     use robo80_emu::scenario::Scenario;
     use robo80_emu::sim::{Sim, SimOptions};
-    let s = 400.0 / std::f64::consts::SQRT_2;
-    let (bx, by) = (100.0 + s + 35.0, 35.0 + s + 100.0);
+    let a = robo80_emu::world::sonar::DWARF_PAIR_AXIS_DEG.to_radians();
+    let meet = DVec2::new(100.0, 35.0) + 400.0 * DVec2::from_angle(a);
+    let heading = std::f64::consts::PI + 2.0 * a;
+    let b = meet - DVec2::from_angle(heading).rotate(DVec2::new(100.0, -35.0));
+    let (bx, by, heading_deg) = (b.x, b.y, heading.to_degrees());
     let toml = format!(
         "seed = 5\nduration_s = 1.0\n[[arena]]\nshape = \"rect\"\nsize_x_mm = 4000.0\nsize_y_mm = 4000.0\n\
          [[robot]]\nkind = \"dwarf\"\nmode = 15\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n\
-         [[robot]]\nkind = \"dwarf\"\nmode = {second_mode}\nx_mm = {bx:?}\ny_mm = {by:?}\nheading_deg = 270.0\narena = 0\n"
+         [[robot]]\nkind = \"dwarf\"\nmode = {second_mode}\nx_mm = {bx:?}\ny_mm = {by:?}\nheading_deg = {heading_deg:?}\narena = 0\n"
     );
     let sc = Scenario::parse(&toml, "facing.toml").unwrap();
     let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();

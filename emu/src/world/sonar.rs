@@ -215,6 +215,18 @@ pub struct Transducer {
     pub beam_width_deg: f64,
 }
 
+/// How far each Dwarf pair looks off the heading (degrees): half its 50 degree beam, so the
+/// two beams meet at their -6 dB edges straight ahead and nothing in front falls between them.
+/// The paper's Dwarfs aim "to stay further away from all stationary and moving obstacles than
+/// a pre-defined minimum distance", from one bit saying whether the nearest is left or right:
+/// that needs the front covered, with the left/right boundary on the centre line. (Revised
+/// from 45 degrees, chosen first to catch walls met at grazing angles, after issue 8's
+/// measurements showed Dwarfs driving full ahead into 80 mm poles that stood in the 40 degree
+/// gap between the beams, unheard: `asm-learner/dwarfs/paper.dwarf`, mode 0. Walls now return
+/// a specular echo while their normal is within +/-50 degrees of the heading, and a diffuse
+/// one beyond.)
+pub const DWARF_PAIR_AXIS_DEG: f64 = 25.0;
+
 impl Transducer {
     /// The learning robot's three sets: forward on the nose, front-left and front-right at
     /// +/-45 degrees on the front corners (chosen; the paper gives only their directions).
@@ -226,16 +238,14 @@ impl Transducer {
         ]
     }
 
-    /// The Seven Dwarf's two pairs, left and right, 45 degrees off the axis with 50 degree
-    /// beams (chosen; the guide's 30-50 degree range at its wide end): between them they
-    /// cover +/-95 degrees of wall normals, so a wall met at a grazing angle still returns a
-    /// specular echo to one pair.
+    /// The Seven Dwarf's two pairs, left and right, [`DWARF_PAIR_AXIS_DEG`] off the axis
+    /// with 50 degree beams (chosen; the guide's 30-50 degree range at its wide end).
     pub fn dwarf() -> [Transducer; 2] {
         let pair = |y_mm: f64, angle_deg: f64| Transducer {
             beam_width_deg: 50.0,
             ..Transducer::new(100.0, y_mm, angle_deg)
         };
-        [pair(35.0, 45.0), pair(-35.0, -45.0)]
+        [pair(35.0, DWARF_PAIR_AXIS_DEG), pair(-35.0, -DWARF_PAIR_AXIS_DEG)]
     }
 
     /// A transducer at body position (mm) facing `angle_deg` off the heading, 40 degree beam.
