@@ -124,3 +124,49 @@ fn two_dwarfs_pinging_in_lockstep_hear_each_other() {
         assert_eq!(robo80_peripherals::dwarf::range_code(Some(r)), 2);
     }
 }
+
+/// Two learning robots nose to nose, 600 mm between their forward sets, each running
+/// `roms/ping_once.asm` (one ping of the forward set after `mode` x about 1 ms): what each
+/// set latched (range count, 0.686 mm per count) and when each ping started (T-state).
+fn learners_facing(mode_a: u8, mode_b: u8) -> ([u16; 2], [u64; 2]) {
+    use robo80_emu::scenario::Scenario;
+    use robo80_emu::sim::{Sim, SimOptions};
+    let rom = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/roms/ping_once.asm");
+    let toml = format!(
+        "seed = 9\nduration_s = 1.0\n[[arena]]\nshape = \"rect\"\nsize_x_mm = 4000.0\nsize_y_mm = 4000.0\n\
+         [[robot]]\nkind = \"learning\"\nrom = {rom:?}\nmode = {mode_a}\nir_channel = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n\
+         [[robot]]\nkind = \"learning\"\nrom = {rom:?}\nmode = {mode_b}\nir_channel = 1\nx_mm = 800.0\ny_mm = 0.0\nheading_deg = 180.0\narena = 0\n"
+    );
+    let sc = Scenario::parse(&toml, "learners.toml").unwrap();
+    let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
+    let mut t0 = [None, None];
+    while sim.now < robo80_emu::time::Tstates::from_ms(30) {
+        sim.step_quantum();
+        for p in &sim.pings {
+            t0[p.robot].get_or_insert(p.t0);
+        }
+    }
+    let count = |r: usize| {
+        assert_eq!(sim.robots[r].read_u16("pinged").map(|v| v & 0xFF), Some(1), "robot {r}");
+        sim.robots[r].read_u16("count").unwrap()
+    };
+    ([count(0), count(1)], [t0[0].unwrap(), t0[1].unwrap()])
+}
+
+#[test]
+fn a_learning_robot_hears_a_ping_sent_before_its_own_through_the_cpu() {
+    // Robot 1 waits about 1 ms (mode 1) before it pings; robot 0 pings at once. Robot 1's
+    // forward set then hears robot 0's pulse, which left (t1 - t0) earlier and has
+    // (600 mm - c (t1 - t0)) left to fly: a round-trip timer reads half of that.
+    let ([_, c1], [t0, t1]) = learners_facing(0, 1);
+    let lead_mm = (t1 - t0) as f64 * SOUND_MM_PER_T;
+    let expected_mm = (600.0 - lead_mm) / 2.0;
+    let measured_mm = c1 as f64 * 0.686;
+    println!("ping lead {} T ({lead_mm:.1} mm): expected {expected_mm:.1} mm, latched {measured_mm:.1} mm", t1 - t0);
+    assert!((7_500..8_500).contains(&(t1 - t0)), "the delay loop: {} T", t1 - t0);
+    // The threshold crossing follows the pulse's arrival by the echo's rise: a few mm late.
+    assert!(
+        measured_mm > expected_mm - 2.0 && measured_mm < expected_mm + 15.0,
+        "robot 1 latched {measured_mm} mm, the direct pulse is at {expected_mm} mm"
+    );
+}
