@@ -15,8 +15,10 @@ use robo80_emu::trace::html::{
 };
 use robo80_emu::world::ArenaShape;
 use robo80_emu::Tstates;
+use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 fn robo80(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_robo80")).args(args).output().unwrap()
@@ -106,7 +108,35 @@ fn headless(browser: &Path, profile: &Path, extra: &[&str], url: &str) -> Output
     ];
     args.extend_from_slice(extra);
     args.push(url);
-    Command::new(browser).args(&args).output().unwrap()
+    // A browser that hangs fails the test after two minutes instead of stalling CI.
+    let mut child = Command::new(browser)
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = r.read_to_end(&mut v);
+            v
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().unwrap()));
+    let err = drain(Box::new(child.stderr.take().unwrap()));
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("chromium did not finish within 120 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    Output { status, stdout: out.join().unwrap(), stderr: err.join().unwrap() }
 }
 
 /// An RGB screenshot.
