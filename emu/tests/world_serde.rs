@@ -1,5 +1,6 @@
-//! The world's state survives a serde round trip bit for bit (for the simulation's
-//! snapshots), and a restored world goes on exactly like the original.
+//! The world's state survives a serde round trip bit for bit, and a restored world goes on
+//! exactly like the original. (Snapshot files do not use this serde: they go through the
+//! documented schema, `robo80_emu::snapshot::schema`, docs/snapshots.md.)
 
 use robo80_emu::scenario::Scenario;
 use robo80_emu::world::{GilbertElliott, WheelSpeeds, World};

@@ -1,4 +1,4 @@
-//! `robo80 run`: the main job. Checks the CPU core, runs a scenario (the paper's set-up when
+//! `robo80 run`: the main job. Runs a scenario (the paper's set-up when
 //! none is given) with a progress bar, prints the summary, and writes a results folder (and,
 //! with `--html`, a replay page: `robo80_emu::trace::replay`, docs/replay.md).
 
