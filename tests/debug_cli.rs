@@ -48,3 +48,26 @@ fn a_failing_command_fails_the_script_with_its_line() {
     assert!(text.contains("bad.dbg:2: no symbol `nonesuch`"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_source_roms_code_is_named_by_its_labels_not_by_an_equ_of_the_same_value() {
+    // Lab 2's starter waits in `halt` at `main`; after the timer's interrupt the CPU stands at
+    // main + 1, which is also the value of the port constant MOTOR_RIGHT (31h) from hw.inc. A
+    // student saw `0031 MOTOR_RIGHT` there: the scenario's `.asm` ROM was named from a bare
+    // symbol list, kinds unknown. The assembler says which names are labels.
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/labs");
+    let asm =
+        robo80_rom::assemble_file(std::path::Path::new(&format!("{dir}/lab2-sonar.asm"))).unwrap();
+    let value = |name: &str| asm.rom.symbols.iter().find(|s| s.name == name).unwrap().value;
+    assert_eq!(value("main") + 1, value("MOTOR_RIGHT"), "the clash this test is about");
+    let out = Command::new(env!("CARGO_BIN_EXE_robo80"))
+        .args(["debug", &format!("{dir}/lab2.toml"), "--script", &format!("{dir}/lab2.dbg")])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let pc = format!("{:04X} ", value("main") + 1);
+    let stop = text.lines().find(|l| l.contains(&pc)).unwrap_or_else(|| panic!("{text}"));
+    assert!(stop.contains(&format!("{pc}main+1h")), "{stop}");
+    assert!(!text.contains("MOTOR_RIGHT"), "{text}");
+}

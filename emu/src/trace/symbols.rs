@@ -81,6 +81,21 @@ impl SymbolMap {
             Some(RomSource::Builtin(name)) => {
                 crate::firmware::builtin(name).map(SymbolMap::from_builtin).unwrap_or_default()
             }
+            Some(RomSource::File(path))
+                if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("asm")) =>
+            {
+                // Z80 source: assembled again here for its symbols' kinds, so a port constant
+                // (`MOTOR_RIGHT equ 31h`) never names the code at 0031h. (The simulation
+                // assembled the same file; an error here leaves what it knows.)
+                match robo80_rom::assemble_file(path) {
+                    Ok(asm) => SymbolMap::from_rom(&asm.rom),
+                    Err(_) => sim
+                        .robots
+                        .get(robot)
+                        .map(|r| SymbolMap::from_values(&r.symbols))
+                        .unwrap_or_default(),
+                }
+            }
             Some(RomSource::File(path)) => {
                 let sym = path.with_extension("sym");
                 let parsed = std::fs::read_to_string(&sym)
