@@ -1,5 +1,5 @@
-//! Device costs per simulated unit: one sonar ping, one second of a motor channel, one UART
-//! byte through a transmitter and a receiver.
+//! Device costs per simulated unit: one sonar ping, one Dwarf latch, one second of a motor
+//! channel, one UART byte through a transmitter and a receiver.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use robo80_peripherals::ir::IrModem;
@@ -17,6 +17,23 @@ fn sonar_ping(c: &mut Criterion) {
             t = s.next_event_t().unwrap();
             s.advance_to(t);
             black_box(s.read(Sonar::RANGE_LO, t));
+        })
+    });
+}
+
+/// One Dwarf cycle's latch: both pairs' comparators over the 760-tick window (walls at 400
+/// and 250 mm, so each crosses after the transmit ringing has decayed).
+fn dwarf_latch(c: &mut Criterion) {
+    use robo80_peripherals::dwarf::{DwarfSonar, CYCLE_T, LATCH_OFFSET_T};
+    let mut s = DwarfSonar::new(1);
+    s.set_echo_profile(0, EchoProfile::wall(400.0)).unwrap();
+    s.set_echo_profile(1, EchoProfile::wall(250.0)).unwrap();
+    let mut cycle = 0;
+    c.bench_function("Dwarf latch, two pairs, walls at 400 and 250 mm", |b| {
+        b.iter(|| {
+            s.advance_to(cycle * CYCLE_T + LATCH_OFFSET_T);
+            cycle += 1;
+            black_box(s.nibble());
         })
     });
 }
@@ -53,5 +70,5 @@ fn uart_byte(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, sonar_ping, motor_second, uart_byte);
+criterion_group!(benches, sonar_ping, dwarf_latch, motor_second, uart_byte);
 criterion_main!(benches);

@@ -202,7 +202,10 @@ impl FrontEnd {
     /// e^-30 of its amplitude (under 1e-10 mV) and is left out; the noise sample of a tick is
     /// drawn only where it could matter, when the envelope is within [`NOISE_SIGMAS`] sigma of
     /// the threshold (a larger excursion has probability 6e-16). The threshold's exponential
-    /// is advanced by one multiplication per tick.
+    /// is advanced by one multiplication per tick. A tick whose envelope is bounded clear of
+    /// the threshold needs no exponential at all: each pulse is bounded by its amplitude, and
+    /// once it decays by a running product ([`PulseBound`]), so the transmit ringing (1.5 ms
+    /// of tail) and an echo's tail cost a multiplication per tick, not two exponentials.
     pub fn first_crossing(
         &self,
         profile: &EchoProfile,
@@ -213,15 +216,25 @@ impl FrontEnd {
         let tb = self.burst_us();
         let ring_end_us = tb + NEGLIGIBLE_TAUS * self.ring_tau_us;
         let echo_len_us = tb + NEGLIGIBLE_TAUS * self.rise_us;
-        let mut arrivals: Vec<(f64, f64)> = profile
+        // (arrival, amplitude, bound on the pulse from this tick on, decaying)
+        let mut arrivals: Vec<(f64, f64, PulseBound)> = profile
             .echoes
             .iter()
-            .map(|e| (2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US, e.amplitude_mv))
+            .map(|e| {
+                let te = 2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US;
+                (te, e.amplitude_mv, PulseBound::new(e.amplitude_mv))
+            })
             .collect();
         arrivals.sort_by(|a, b| a.0.total_cmp(&b.0));
         // Arrivals before `first` have died away; those from `last` on have not begun.
         let (mut first, mut last) = (0, 0);
         let decay = (-tick_us / self.tau_us).exp();
+        // The factor a pulse's bound shrinks by per tick once it decays (see PulseBound).
+        let ring_q = PulseBound::per_tick(tick_us, self.ring_tau_us);
+        let echo_q = PulseBound::per_tick(tick_us, self.rise_us);
+        let mut ring = PulseBound::new(self.crosstalk_mv);
+        // `1 - e^(-Tb/tr)` of every decaying pulse, computed once (the same value `pulse` has).
+        let rise_gain = 1.0 - (-tb / self.rise_us).exp();
         let mut excess = self.v0_mv - self.vmin_mv;
         let margin = NOISE_SIGMAS * self.noise_rms_mv;
         for k in 1..=self.timeout_ticks {
@@ -234,26 +247,26 @@ impl FrontEnd {
             while first < last && t_us - arrivals[first].0 >= echo_len_us {
                 first += 1;
             }
-            // A pulse never exceeds its amplitude (each factor of `pulse` is at most 1), and
-            // rounding is monotonic, so this sum in the envelope's own order bounds the
-            // envelope: where even it stays clear of the threshold, the exponentials are not
-            // needed (the same ticks are skipped, the same noise drawn, bit for bit).
+            // Each bound is at least its pulse, and rounding is monotonic, so this sum in the
+            // envelope's own order bounds the envelope: where even it stays clear of the
+            // threshold, the exponentials are not needed (the same ticks are skipped, the
+            // same noise drawn, bit for bit).
             let mut bound = 0.0;
             if t_us < ring_end_us {
-                bound += self.crosstalk_mv.max(0.0);
+                bound += ring.at(t_us >= tb, ring_q);
             }
-            for &(_, amp) in &arrivals[first..last] {
-                bound += amp.max(0.0);
+            for a in &mut arrivals[first..last] {
+                bound += a.2.at(t_us - a.0 >= tb, echo_q);
             }
             if bound + margin <= threshold {
                 continue;
             }
             let mut e = 0.0;
             if t_us < ring_end_us {
-                e += self.pulse(self.crosstalk_mv, t_us, self.ring_tau_us);
+                e += self.pulse_with(rise_gain, self.crosstalk_mv, t_us, self.ring_tau_us);
             }
-            for &(te, amp) in &arrivals[first..last] {
-                e += self.pulse(amp, t_us - te, self.rise_us);
+            for &(te, amp, _) in &arrivals[first..last] {
+                e += self.pulse_with(rise_gain, amp, t_us - te, self.rise_us);
             }
             let e = e.min(self.vsat_mv);
             if e + margin <= threshold {
@@ -271,12 +284,66 @@ impl FrontEnd {
         None
     }
 
+    /// [`FrontEnd::pulse`] with its `1 - e^(-Tb/tr)` given (`rise_gain`): the same value.
+    fn pulse_with(&self, rise_gain: f64, amp: f64, t_us: f64, decay_us: f64) -> f64 {
+        let tb = self.burst_us();
+        if t_us < 0.0 {
+            0.0
+        } else if t_us < tb {
+            amp * (1.0 - (-t_us / self.rise_us).exp())
+        } else {
+            amp * rise_gain * (-(t_us - tb) / decay_us).exp()
+        }
+    }
+
     /// Range in mm that `ticks` counter ticks stand for: ticks x tick x c / 2.
     pub fn ticks_to_mm(&self, ticks: u32) -> f64 {
         ticks as f64
             * (self.tick_t as f64 / crate::time::T_PER_US as f64)
             * SPEED_OF_SOUND_MM_PER_US
             / 2.0
+    }
+}
+
+/// An upper bound on one pulse of the envelope, tick by tick, without an exponential.
+///
+/// A pulse never exceeds its amplitude `A` (each factor of `pulse` is at most 1). From the
+/// first tick of its decay on (the tick where `pulse` takes its decaying branch, whose
+/// exponent is then at most 0), it is `A (1 - e^(-Tb/tr)) e^(-(t - te - Tb)/tau)`, which
+/// shrinks by exactly `q = e^(-tick/tau)` per tick: so `A Q^n` bounds it n ticks later, with
+/// `Q` a little above `q` (1e-9 relative) to cover the rounding of the exponentials and of
+/// the running product (under 1e-12 relative over a window). Amplitudes below 1e-100 keep
+/// `A` (no product that could reach subnormals).
+#[derive(Clone, Copy, Debug)]
+struct PulseBound {
+    value: f64,
+    decaying: bool,
+}
+
+impl PulseBound {
+    fn new(amp: f64) -> Self {
+        PulseBound { value: amp.max(0.0), decaying: false }
+    }
+
+    /// `Q` for a pulse decaying with time constant `tau_us`.
+    fn per_tick(tick_us: f64, tau_us: f64) -> f64 {
+        let q = (-tick_us / tau_us).exp();
+        if q.is_finite() && q <= 1.0 {
+            q * (1.0 + 1e-9)
+        } else {
+            1.0 // not a decay (a broken time constant): keep the amplitude as the bound
+        }
+    }
+
+    /// The bound at this tick; `decaying`: the pulse is past its burst at this tick.
+    fn at(&mut self, decaying: bool, q: f64) -> f64 {
+        if decaying && self.value > 1e-100 {
+            if self.decaying {
+                self.value *= q;
+            }
+            self.decaying = true;
+        }
+        self.value
     }
 }
 
@@ -349,8 +416,14 @@ mod tests {
             echoes in proptest::collection::vec((0.0f64..1200.0, 0.0f64..3000.0), 0..8),
             hold_min: bool,
             seed: u64,
+            dwarf: bool,
         ) {
-            let fe = FrontEnd::default();
+            // The learning robot's front end, or one with the Dwarf's burst, window and clip.
+            let fe = if dwarf {
+                FrontEnd { burst_cycles: 4, timeout_ticks: 760, vsat_mv: 1298.0, ..FrontEnd::default() }
+            } else {
+                FrontEnd::default()
+            };
             let profile = EchoProfile {
                 echoes: echoes.iter().map(|&(r, a)| Echo { range_mm: r, amplitude_mv: a }).collect(),
             };
@@ -361,6 +434,49 @@ mod tests {
             );
             // The same draws were taken: the streams are at the same place.
             proptest::prop_assert_eq!(rng::gaussian(&mut a).to_bits(), rng::gaussian(&mut b).to_bits());
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(512))]
+        /// Weak echoes near the late threshold (10..60 mV against 20 mV + noise): the ticks
+        /// where only the decaying bounds (not the amplitudes) keep the exponentials away.
+        #[test]
+        fn decaying_bounds_change_no_crossing_near_the_threshold(
+            echoes in proptest::collection::vec((100.0f64..1200.0, 10.0f64..60.0), 1..6),
+            seed: u64,
+        ) {
+            let fe = FrontEnd::default();
+            let profile = EchoProfile {
+                echoes: echoes.iter().map(|&(r, a)| Echo { range_mm: r, amplitude_mv: a }).collect(),
+            };
+            let (mut a, mut b) = (rng::stream(seed, 2), rng::stream(seed, 2));
+            proptest::prop_assert_eq!(
+                fe.first_crossing(&profile, false, &mut a),
+                first_crossing_plain(&fe, &profile, false, &mut b)
+            );
+            proptest::prop_assert_eq!(rng::gaussian(&mut a).to_bits(), rng::gaussian(&mut b).to_bits());
+        }
+
+        /// The bound is at least the pulse at every tick of its window, for the ring and echoes.
+        #[test]
+        fn a_pulse_bound_is_never_below_its_pulse(amp in 0.0f64..5000.0, te in 0.0f64..3000.0) {
+            let fe = FrontEnd::default();
+            let tick_us = 4.0;
+            let tb = fe.burst_us();
+            for (decay_us, te) in [(fe.ring_tau_us, 0.0), (fe.rise_us, te)] {
+                let q = PulseBound::per_tick(tick_us, decay_us);
+                let mut bound = PulseBound::new(amp);
+                for k in 1..=fe.timeout_ticks {
+                    let t_us = k as f64 * tick_us;
+                    if t_us < te {
+                        continue;
+                    }
+                    let b = bound.at(t_us - te >= tb, q);
+                    let p = fe.pulse(amp, t_us - te, decay_us);
+                    proptest::prop_assert!(p <= b, "tick {k}: pulse {p} above bound {b}");
+                }
+            }
         }
     }
 
