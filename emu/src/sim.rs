@@ -6,7 +6,8 @@
 //!    ping's own T-state, what the set hears from the robot's pose at the quantum's start
 //!    (robots move at most 0.4 mm in a quantum), with the direct pulses of other robots'
 //!    pings of earlier quanta in it (cross-talk, [`crate::world::crosstalk`], which states the
-//!    lockstep's latency bound);
+//!    lockstep's latency bound); when the quantum ends its pings reach the sets still
+//!    listening;
 //! 2. the infrared bits each transmitter keyed in the quantum go to every other robot's
 //!    receiver, each through its link's error process (the geometry's DPSK bit error
 //!    probability and the link's bursty Gilbert-Elliott state). A quantum is shorter than half
@@ -107,6 +108,12 @@ impl Board for Machine {
     }
     fn peek(&self, addr: u16) -> Option<u8> {
         each_board!(self, b => Board::peek(b.as_ref(), addr))
+    }
+    fn listening(&self) -> Option<(SonarSet, Tstates)> {
+        each_board!(self, b => Board::listening(b.as_ref()))
+    }
+    fn hear_late(&mut self, set: SonarSet, echoes: &[Echo]) {
+        each_board!(self, b => Board::hear_late(b.as_mut(), set, echoes))
     }
 }
 
@@ -638,13 +645,52 @@ impl Sim {
 
     /// The pings sent in the quantum just run become audible to everyone (cross-talk); pings
     /// too old to be heard go. Sorted, so the order the robots ran in does not matter.
+    ///
+    /// First the sets still listening hear them: what reaches a receiver after its board's
+    /// time is added to its ping, which reruns its comparator from the ping's start
+    /// ([`Board::hear_late`]): the reading is the one the set would have latched had it known
+    /// the pings from its start. A pulse from a transmitter within one quantum's flight
+    /// (3,200 T, 137 mm) can reach a receiver before the quantum ends: that part is not heard
+    /// by a set already listening (the lockstep's latency bound, [`crosstalk`]).
     fn commit_pings(&mut self, end: Tstates) {
         let oldest = end.0.saturating_sub(crosstalk::PING_LIFETIME_T);
         self.pings.retain(|p| p.t0 >= oldest);
         self.new_pings.sort_by(|a, b| {
-            (a.t0, a.robot).cmp(&(b.t0, b.robot)).then(a.axis_rad.total_cmp(&b.axis_rad))
+            (a.t0, a.robot, a.set)
+                .cmp(&(b.t0, b.robot, b.set))
+                .then(a.axis_rad.total_cmp(&b.axis_rad))
         });
+        self.deliver_late_pings();
         self.pings.append(&mut self.new_pings);
+    }
+
+    /// The quantum's new pings to every set still listening (robots in index order).
+    fn deliver_late_pings(&mut self) {
+        if self.new_pings.is_empty() {
+            return;
+        }
+        let mut heard = Vec::new();
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            let Some((set, start)) = r.machine.listening() else { continue };
+            let sets = r.machine.sonar_sets();
+            let Some(tr) = sets.iter().position(|s| *s == set).and_then(|k| r.transducers.get(k))
+            else {
+                continue;
+            };
+            let listener = listener_at(&self.world, i, set, tr, start.0);
+            // Its own earlier pings it heard from its start (they were known then).
+            let fresh: Vec<Ping> = self
+                .new_pings
+                .iter()
+                .filter(|p| !(p.robot == i && p.t0 <= start.0))
+                .copied()
+                .collect();
+            heard.clear();
+            crosstalk::add_heard(&self.world, &fresh, &listener, &self.sonar_params, &mut heard);
+            if !heard.is_empty() {
+                r.machine.hear_late(set, &to_profile(&heard).echoes);
+            }
+        }
     }
 
     fn exchange_ir(&mut self, end: Tstates) {
@@ -765,6 +811,35 @@ impl Summary {
     }
 }
 
+/// The world's echoes as the front end's profile (mV).
+fn to_profile(echoes: &[world::Echo]) -> EchoProfile {
+    EchoProfile {
+        echoes: echoes
+            .iter()
+            .map(|e| Echo { range_mm: e.range_mm, amplitude_mv: e.amplitude * ECHO_MV_PER_UNIT })
+            .collect(),
+    }
+}
+
+/// Robot `body`'s set `set` on transducer `tr`, listening from `t_listen`, at its pose now.
+fn listener_at(
+    world: &World,
+    body: usize,
+    set: SonarSet,
+    tr: &Transducer,
+    t_listen: u64,
+) -> crosstalk::Listener {
+    let pose = world.robots[body].pose;
+    crosstalk::Listener {
+        robot: body,
+        set,
+        origin: pose.to_world(tr.position_mm),
+        axis_rad: pose.heading_rad + tr.angle_rad,
+        beam_width_deg: tr.beam_width_deg,
+        t_listen,
+    }
+}
+
 /// What one robot's sensors see of the world during a quantum.
 struct WorldView<'a> {
     world: &'a World,
@@ -813,30 +888,11 @@ impl Surroundings for WorldView<'_> {
         };
         let Some(tr) = self.transducers.get(k) else { return EchoProfile::none() };
         self.world.echo_profile_in(self.body, tr, self.params, self.grid, &mut self.scratch);
-        let pose = self.world.robots[self.body].pose;
-        let origin = pose.to_world(tr.position_mm);
-        let axis_rad = pose.heading_rad + tr.angle_rad;
-        crosstalk::add_direct_pulses(
-            self.world,
-            self.heard,
-            self.body,
-            origin,
-            axis_rad,
-            tr.beam_width_deg,
-            t.0,
-            self.params,
-            &mut self.scratch,
-        );
-        EchoProfile {
-            echoes: self
-                .scratch
-                .iter()
-                .map(|e| Echo {
-                    range_mm: e.range_mm,
-                    amplitude_mv: e.amplitude * ECHO_MV_PER_UNIT,
-                })
-                .collect(),
-        }
+        let listener = listener_at(self.world, self.body, set, tr, t.0);
+        crosstalk::add_heard(self.world, self.heard, &listener, self.params, &mut self.scratch);
+        // This robot's own pings of the quantum under way are known already.
+        crosstalk::add_heard(self.world, &self.sent, &listener, self.params, &mut self.scratch);
+        to_profile(&self.scratch)
     }
 
     fn ping(&mut self, set: SonarSet, t: Tstates) {
@@ -845,6 +901,7 @@ impl Surroundings for WorldView<'_> {
         let pose = self.world.robots[self.body].pose;
         self.sent.push(Ping {
             robot: self.body,
+            set,
             t0: t.0,
             origin: pose.to_world(tr.position_mm),
             axis_rad: pose.heading_rad + tr.angle_rad,

@@ -4,6 +4,7 @@
 use glam::DVec2;
 use robo80_emu::world::crosstalk::{add_direct_pulses, Ping, SOUND_MM_PER_T};
 use robo80_emu::world::{Arena, ArenaShape, Echo, SonarParams, World};
+use robo80_peripherals::sonar::SonarSet;
 
 fn open_floor() -> World {
     World::new(
@@ -17,7 +18,14 @@ fn open_floor() -> World {
 
 /// Robot 0's transmitter at the origin facing +x pings at `t0`.
 fn ping_at(t0: u64) -> Ping {
-    Ping { robot: 0, t0, origin: DVec2::ZERO, axis_rad: 0.0, beam_width_deg: 40.0 }
+    Ping {
+        robot: 0,
+        set: SonarSet::Forward,
+        t0,
+        origin: DVec2::ZERO,
+        axis_rad: 0.0,
+        beam_width_deg: 40.0,
+    }
 }
 
 /// What robot 1's receiver at (600, 0), facing back along -x (turned by `turn_deg`), hears
@@ -168,5 +176,28 @@ fn a_learning_robot_hears_a_ping_sent_before_its_own_through_the_cpu() {
     assert!(
         measured_mm > expected_mm - 2.0 && measured_mm < expected_mm + 15.0,
         "robot 1 latched {measured_mm} mm, the direct pulse is at {expected_mm} mm"
+    );
+}
+
+#[test]
+fn a_learning_robot_hears_a_ping_sent_while_it_listens_through_the_cpu() {
+    // Now robot 1 pings at once and robot 0 about 1 ms later, while robot 1's forward set
+    // listens. Robot 0's pulse leaves (t0 - t1) after robot 1's timer started and flies
+    // 600 mm: robot 1's round-trip timer reads (600 mm + c (t0 - t1)) / 2, about 471 mm,
+    // before the echo of robot 0's body (about 600 mm). Before the late pings were heard
+    // robot 1 latched that body echo instead.
+    let ([_, c1], [t0, t1]) = learners_facing(1, 0);
+    assert!((7_500..8_500).contains(&(t0 - t1)), "the delay loop: {} T", t0 - t1);
+    // The pulse reaches the receiver at (t0 - t1) + 600 mm / c after robot 1's ping started;
+    // the comparator latches on the first 32 T tick after it, or the next one (the pulse's
+    // 20 us rise to 305 mV passes the 20 mV floor within 1.4 us of its arrival).
+    let arrival_t = (t0 - t1) as f64 + 600.0 / SOUND_MM_PER_T;
+    let first_tick = (arrival_t / 32.0).floor() as u16 + 1;
+    let expected_mm = (600.0 + (t0 - t1) as f64 * SOUND_MM_PER_T) / 2.0;
+    println!("lead {} T: pulse at {expected_mm:.1} mm, tick {first_tick}, latched {c1}", t0 - t1);
+    assert!(
+        c1 == first_tick || c1 == first_tick + 1,
+        "robot 1 latched count {c1} ({:.1} mm), the pulse arrives at {expected_mm:.1} mm (tick {first_tick})",
+        c1 as f64 * 0.686
     );
 }

@@ -110,6 +110,9 @@ pub struct SonarState {
     pub profiles: [EchoProfileState; 3],
     /// [rng] the comparator noise stream of each set
     pub noise: [Pcg32; 3],
+    /// [rng] while a ping is under way, its set's noise stream as the ping started (a late
+    /// echo reruns the comparator from it); `null` otherwise
+    pub ping_noise: Option<Pcg32>,
 }
 
 /// The sonar's analog front end ([`crate::sonar::acoustics::FrontEnd`]).

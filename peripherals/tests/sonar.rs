@@ -178,3 +178,45 @@ fn minimum_range_is_where_the_threshold_falls_below_the_clipped_envelope() {
     let (count, ..) = ping(&mut s, SonarSet::Forward, 0, 100_000);
     assert!((count_to_mm(count) - 60.0).abs() < 5.0, "{}", count_to_mm(count));
 }
+
+/// Late echoes (another robot's ping the world learnt of while this set listens) give the
+/// outcome a ping with them known from its start gives: same count, same DONE time, the
+/// noise stream left where it would be. Noisy front end, so the draws matter.
+#[test]
+fn late_echoes_give_the_outcome_of_knowing_them_from_the_start() {
+    let wall = Echo { range_mm: 700.0, amplitude_mv: 140.0 };
+    let late = Echo { range_mm: 450.0, amplitude_mv: 60.0 };
+    for seed in 0..20 {
+        let mut known = Sonar::new(FrontEnd::default(), seed);
+        known
+            .set_echo_profile(SonarSet::Forward, EchoProfile { echoes: vec![wall, late] })
+            .unwrap();
+        let (count, status, done) = ping(&mut known, SonarSet::Forward, 0, 1000);
+
+        let mut told = Sonar::new(FrontEnd::default(), seed);
+        told.set_echo_profile(SonarSet::Forward, single(wall.range_mm, wall.amplitude_mv)).unwrap();
+        told.write(Sonar::CTRL, START | SonarSet::Forward as u8, 1000);
+        // 2 ms in, before the late echo's 2624 us arrival, the ping is still on.
+        told.advance_to(1000 + 16_000);
+        assert!(told.active_ping().is_some());
+        assert_eq!(told.add_late_echoes(&[late]), Ok(1));
+        let (c2, s2, d2) = {
+            let d = told.next_event_t().unwrap();
+            told.advance_to(d);
+            let lo = told.read(Sonar::RANGE_LO, d);
+            let hi = told.read(Sonar::RANGE_HI, d);
+            (u16::from_le_bytes([lo, hi]), told.read(Sonar::STATUS, d), d)
+        };
+        assert_eq!((c2, s2, d2), (count, status, done), "seed {seed}");
+        // The late echo at 450 mm (2624 us) is what it latched, not the wall at 700 mm.
+        assert!((count_to_mm(count) - 450.0).abs() < 3.0, "seed {seed}: {}", count_to_mm(count));
+        assert_eq!(told.state().noise, known.state().noise, "seed {seed}: noise streams");
+    }
+    // An echo that would have arrived by the device's time is refused (it could have
+    // changed what the device has shown): 2 ms in, an echo at 300 mm (1749 us).
+    let mut s = Sonar::new(FrontEnd::default(), 1);
+    s.write(Sonar::CTRL, START | SonarSet::Forward as u8, 0);
+    s.advance_to(16_000);
+    assert_eq!(s.add_late_echoes(&[Echo { range_mm: 300.0, amplitude_mv: 500.0 }]), Ok(0));
+    assert_eq!(s.next_event_t(), Some(1575 * 32), "still a time-out");
+}

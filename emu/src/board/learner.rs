@@ -272,6 +272,17 @@ impl LearnerHardware {
         }
     }
 
+    /// Late echoes for the listening set (see [`super::Board::hear_late`]): the sonar reruns
+    /// its comparator; its DONE may move, so the cached "no /INT change before" time is made
+    /// again as the end of `run_until` made it.
+    pub fn hear_late(&mut self, set: SonarSet, echoes: &[robo80_peripherals::sonar::Echo]) {
+        if self.sonar.active_ping().is_some_and(|p| p.set == set)
+            && self.sonar.add_late_echoes(echoes).is_ok_and(|n| n > 0)
+        {
+            self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
+        }
+    }
+
     /// The earliest T-state at which a device changes something the CPU can see.
     pub fn next_event_t(&self) -> Option<u64> {
         IRQ_DEVICES.into_iter().filter_map(|id| with_device!(self, id, d => d.next_event_t())).min()
@@ -311,7 +322,9 @@ impl LearnerHardware {
             && offset == sonar_regs::ctrl::REG.offset
             && sonar_regs::ctrl::START.get(value) == 1
         {
-            if let Some(set) = SonarSet::from_index(sonar_regs::ctrl::SET.get(value)) {
+            let set = SonarSet::from_index(sonar_regs::ctrl::SET.get(value));
+            // A START while a ping is under way is ignored by the controller: no ping.
+            if let Some(set) = set.filter(|_| self.sonar.can_start(t)) {
                 env.ping(set, Tstates(t));
                 let profile = env.echo_profile(set, Tstates(t));
                 // An invalid profile from the world keeps the old one.
@@ -541,6 +554,15 @@ impl super::Board for LearningRobot {
 
     fn peek(&self, addr: u16) -> Option<u8> {
         Some(self.hw.peek(addr))
+    }
+
+    fn listening(&self) -> Option<(SonarSet, Tstates)> {
+        // `run_until` ends with the sonar brought to the CPU's time.
+        self.hw.sonar.active_ping().map(|p| (p.set, Tstates(p.start_t)))
+    }
+
+    fn hear_late(&mut self, set: SonarSet, echoes: &[robo80_peripherals::sonar::Echo]) {
+        self.hw.hear_late(set, echoes);
     }
 }
 

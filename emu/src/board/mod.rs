@@ -38,7 +38,7 @@ pub use learner::{LearnerConfig, LearnerHardware, LearningRobot};
 use crate::time::Tstates;
 use crate::world::Transducer;
 use robo80_peripherals::ir::IrBit;
-use robo80_peripherals::sonar::{EchoProfile, SonarSet};
+use robo80_peripherals::sonar::{Echo, EchoProfile, SonarSet};
 
 /// A robot's electronics as the simulation sees them.
 pub trait Board {
@@ -75,6 +75,20 @@ pub trait Board {
     fn peek(&self, _addr: u16) -> Option<u8> {
         None
     }
+
+    /// The sonar set whose receiver is listening at the board's time, and when its ping
+    /// started, if its reading is still open: late echoes ([`Board::hear_late`]) can change
+    /// it. None for a board that asks for its echoes only when it needs the reading (the
+    /// Dwarf, at its latch).
+    fn listening(&self) -> Option<(SonarSet, Tstates)> {
+        None
+    }
+
+    /// Sound reaching the listening set `set` after the board's time that the world learnt
+    /// of only now (pings other sets sent in the quantum just run), as echoes at their
+    /// apparent range from that set's ping. Echoes arriving by the board's time cannot be
+    /// taken (they could have changed what the board has done) and are dropped.
+    fn hear_late(&mut self, _set: SonarSet, _echoes: &[Echo]) {}
 }
 
 /// What the world tells a board's sensors.

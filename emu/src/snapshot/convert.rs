@@ -314,6 +314,7 @@ fn link(l: &Link) -> LinkState {
 fn ping(p: &Ping) -> PingState {
     PingState {
         robot: p.robot as u32,
+        set: p.set.state(),
         t0: p.t0,
         origin_mm: xy(p.origin),
         axis_rad: p.axis_rad,
@@ -531,6 +532,7 @@ fn to_body(b: &BodyState) -> Body {
 fn to_ping(p: &PingState) -> Ping {
     Ping {
         robot: p.robot as usize,
+        set: robo80_peripherals::sonar::SonarSet::from_state(p.set),
         t0: p.t0,
         origin: v2(p.origin_mm),
         axis_rad: p.axis_rad,

@@ -42,8 +42,10 @@ pub const FORMAT: &str = "robo80-snapshot";
 /// naming the version found and the one supported ([`SnapshotError::Version`]); snapshots
 /// are for resuming runs of the same build, the scenario and seed make any run again.
 ///
-/// History: 1 = serde of the internal types (up to December 2026); 2 = this schema.
-pub const VERSION: u32 = 2;
+/// History: 1 = serde of the internal types (up to December 2026); 2 = this schema; 3 = a
+/// ping in flight names its set, the sonar keeps its listening set's noise at the ping's start
+/// (cross-talk heard while listening).
+pub const VERSION: u32 = 3;
 
 #[derive(Deserialize)]
 struct Header {

@@ -13,7 +13,7 @@
 
 use robo80_peripherals::state::{
     DwarfMotorState, DwarfSonarState, IntcState, IrBitState, IrModemState, MotorDriverState,
-    PanelState, SonarState, TimerState,
+    PanelState, SonarSetName, SonarState, TimerState,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -496,6 +496,8 @@ pub struct LinkState {
 pub struct PingState {
     /// [index] the robot that sent it
     pub robot: u32,
+    /// [enum] its set: `forward`, `front_left` or `front_right` (a Dwarf's pairs: `front_left`, `front_right`)
+    pub set: SonarSetName,
     /// [T] start of the transmit burst
     pub t0: u64,
     /// [mm] the transmitter's place in the world, `[x, y]`

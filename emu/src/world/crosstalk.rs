@@ -24,22 +24,26 @@
 //! is over 100 dB down; what is left is the echo of one pair's ping in the other, not done).
 //!
 //! Lockstep: the robots run a quantum (0.4 ms) independently, so a ping a board announces
-//! ([`crate::board::Surroundings::ping`], at the ping's own T-state) is audible to the others
-//! from the next quantum on. What that costs depends on when a board asks for its echoes:
-//! - A Seven Dwarf pings both pairs at every cycle start and asks for the echoes at the latch,
-//!   3.04 ms later: by then every robot's pings of that cycle are known, so Dwarfs pinging in
-//!   lockstep hear each other's pulses exactly (tested: two Dwarfs facing each other).
-//! - A learning robot's set fixes its echoes when its ping starts (the firmware may read the
-//!   latch at any time). A pulse from a ping that starts up to one quantum before the
-//!   listener's and arrives within its window is therefore heard only if the ping fell in an
-//!   earlier quantum; pings that start after the listener's ping started are never heard.
-//!   The bound: pings starting less than 3,200 T (0.4 ms, 69 mm of apparent range) before the
-//!   listener's may be missed, and any ping starting within its listening window (up to its
-//!   6.3 ms time-out) is missed. (Hearing those would need the set's latch to be recomputed as
-//!   pulses arrive: a pulse from a robot more than 137 mm away arrives after the quantum it was
-//!   sent in ends, so it could be added then, exactly. Not done.)
-
+//! ([`crate::board::Surroundings::ping`], at the ping's own T-state) is known to the others
+//! only when the quantum ends. What a listener hears of it:
+//! - A set whose ping starts later hears it from its start (its echo profile includes the
+//!   pings of earlier quanta, and its own robot's pings of the quantum under way).
+//! - A set already listening when the quantum ends (a learning robot's set: it fixes its
+//!   reading when its ping starts) is given the part that reaches its receiver after its
+//!   board's time ([`crate::board::Board::hear_late`]); its comparator runs again from the
+//!   ping's start with the noise stream it started with, so the reading is the one it would
+//!   have latched had it known the ping from its start, exactly (tested).
+//! - A Seven Dwarf asks for its echoes at the latch, 3.04 ms after the pings, when every
+//!   robot's pings of earlier quanta are known (lockstep Dwarfs hear each other, tested).
+//!
+//! The bound: a pulse that reaches a receiver before the end of the quantum it was sent in is
+//! not heard by a set already listening then. It must come from within one quantum's flight,
+//! 3,200 T x 0.0429 mm/T = 137 mm (plus the few T-states a CPU's last instruction runs past
+//! the quantum): robots nose to nose. (Hearing it would need the listener's electronics to
+//! run again from the ping.)
+//!
 use glam::DVec2;
+use robo80_peripherals::sonar::SonarSet;
 
 use super::sonar::{beam_gain, Echo, SonarParams};
 use super::World;
@@ -48,15 +52,37 @@ use super::World;
 pub const SOUND_MM_PER_T: f64 = 0.343 * 0.125;
 
 /// A ping some robot's set sent.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ping {
     pub robot: usize,
+    /// The set (a Dwarf's pairs are `FrontLeft` and `FrontRight`).
+    pub set: SonarSet,
     /// The T-state the transmit burst started.
     pub t0: u64,
     /// The transmitter's place (world, mm) and axis (radians).
     pub origin: DVec2,
     pub axis_rad: f64,
     pub beam_width_deg: f64,
+}
+
+/// A set listening: its receiver and the start of its own ping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Listener {
+    pub robot: usize,
+    pub set: SonarSet,
+    /// The receiver's place (world, mm) and axis (radians).
+    pub origin: DVec2,
+    pub axis_rad: f64,
+    pub beam_width_deg: f64,
+    /// The T-state its own ping started (its round-trip timer's zero).
+    pub t_listen: u64,
+}
+
+impl Listener {
+    /// Whether `p` is this set's own ping (its echoes are the set's own profile).
+    pub fn is_own(&self, p: &Ping) -> bool {
+        p.robot == self.robot && p.set == self.set && p.t0 == self.t_listen
+    }
 }
 
 /// How long a ping stays audible (T-states): 3 m of flight, beyond any set's time-out.
@@ -66,6 +92,27 @@ pub const PING_LIFETIME_T: u64 = (3000.0 / SOUND_MM_PER_T) as u64;
 pub fn clear_path(world: &World, a: DVec2, b: DVec2) -> bool {
     world.arenas.iter().all(|ar| ar.segment_crossings(a, b).is_empty())
         && world.obstacles.iter().all(|o| o.segment_span(a, b).is_none())
+}
+
+/// Appends to `out` what `listener` hears of `pings` other than its own: the direct pulses
+/// of other robots' transmitters, as echoes at their apparent range; then sorts `out`
+/// nearest first.
+pub fn add_heard(
+    world: &World,
+    pings: &[Ping],
+    listener: &Listener,
+    params: &SonarParams,
+    out: &mut Vec<Echo>,
+) {
+    let before = out.len();
+    for p in pings.iter().filter(|p| p.robot != listener.robot) {
+        if let Some(e) = direct_pulse(world, p, listener, params) {
+            out.push(e);
+        }
+    }
+    if out.len() > before {
+        out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm));
+    }
 }
 
 /// Appends to `out` the direct pulses of `pings` (robots other than `listener`) that a
@@ -83,33 +130,40 @@ pub fn add_direct_pulses(
     params: &SonarParams,
     out: &mut Vec<Echo>,
 ) {
-    let before = out.len();
-    for p in pings.iter().filter(|p| p.robot != listener) {
-        let d_vec = origin - p.origin;
-        let d_mm = d_vec.length();
-        if d_mm < 1.0 {
-            continue;
-        }
-        // Apparent range: (d + c (t0 - t_listen)) / 2; only arrivals after listening began.
-        let lead_mm = (p.t0 as f64 - t_listen as f64) * SOUND_MM_PER_T;
-        let range_mm = (d_mm + lead_mm) / 2.0;
-        if range_mm <= 0.0 || range_mm > params.max_range_mm {
-            continue;
-        }
-        let off_tx = angle_between(DVec2::from_angle(p.axis_rad), d_vec);
-        let off_rx = angle_between(DVec2::from_angle(axis_rad), -d_vec);
-        let gain = (beam_gain(off_tx, p.beam_width_deg) * beam_gain(off_rx, beam_width_deg)).sqrt();
-        let path_m = (d_mm / 1000.0).max(super::sonar::MIN_PATH_M);
-        let absorption = 10f64.powf(-params.absorption_db_per_m * path_m / 20.0);
-        let amplitude = gain * absorption / path_m;
-        if amplitude < params.min_amplitude || !clear_path(world, p.origin, origin) {
-            continue;
-        }
-        out.push(Echo { range_mm, amplitude });
+    let l = Listener {
+        robot: listener,
+        set: SonarSet::Forward,
+        origin,
+        axis_rad,
+        beam_width_deg,
+        t_listen,
+    };
+    add_heard(world, pings, &l, params, out);
+}
+
+/// Ping `p`'s pulse straight from its transmitter to the listener's receiver.
+fn direct_pulse(world: &World, p: &Ping, l: &Listener, params: &SonarParams) -> Option<Echo> {
+    let d_vec = l.origin - p.origin;
+    let d_mm = d_vec.length();
+    if d_mm < 1.0 {
+        return None;
     }
-    if out.len() > before {
-        out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm));
+    // Apparent range: (d + c (t0 - t_listen)) / 2; only arrivals after listening began.
+    let lead_mm = (p.t0 as f64 - l.t_listen as f64) * SOUND_MM_PER_T;
+    let range_mm = (d_mm + lead_mm) / 2.0;
+    if range_mm <= 0.0 || range_mm > params.max_range_mm {
+        return None;
     }
+    let off_tx = angle_between(DVec2::from_angle(p.axis_rad), d_vec);
+    let off_rx = angle_between(DVec2::from_angle(l.axis_rad), -d_vec);
+    let gain = (beam_gain(off_tx, p.beam_width_deg) * beam_gain(off_rx, l.beam_width_deg)).sqrt();
+    let path_m = (d_mm / 1000.0).max(super::sonar::MIN_PATH_M);
+    let absorption = 10f64.powf(-params.absorption_db_per_m * path_m / 20.0);
+    let amplitude = gain * absorption / path_m;
+    if amplitude < params.min_amplitude || !clear_path(world, p.origin, l.origin) {
+        return None;
+    }
+    Some(Echo { range_mm, amplitude })
 }
 
 /// The unsigned angle (radians) between two vectors.

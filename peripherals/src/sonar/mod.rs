@@ -155,6 +155,9 @@ pub struct Sonar {
     last: Option<PingRecord>,
     profiles: [EchoProfile; 3],
     noise: [Pcg32; 3],
+    /// The listening set's noise stream as its ping started (while a ping is under way): a
+    /// late echo ([`Sonar::add_late_echoes`]) reruns the comparator from there.
+    ping_noise: Option<Pcg32>,
 }
 
 impl Sonar {
@@ -175,6 +178,7 @@ impl Sonar {
             last: None,
             profiles: Default::default(),
             noise: [0, 1, 2].map(|k| rng::stream(seed, rng::SONAR_NOISE + k)),
+            ping_noise: None,
         }
     }
 
@@ -210,9 +214,52 @@ impl Sonar {
         self.last.as_ref()
     }
 
+    /// Whether a START written at `now_t` would start a ping (none under way by then).
+    pub fn can_start(&mut self, now_t: u64) -> bool {
+        self.advance_to(now_t);
+        self.active.is_none()
+    }
+
+    /// Physical input arriving late: echoes that reach the listening set after the device's
+    /// time, which the world learnt of only now (another robot's ping sent while this one
+    /// listens, see the cross-talk model of the world). The comparator is run again from the
+    /// ping's start, over the whole profile, from the noise stream as it was then: the ping's
+    /// outcome is the one it would have had with `extra` known from the start. Nothing the
+    /// device has shown changes: before an echo's arrival the envelope, the noise draws and
+    /// so the comparator are as they were. Echoes arriving by the device's time (they could
+    /// have changed what it has shown) are refused; the number taken is returned.
+    pub fn add_late_echoes(&mut self, extra: &[Echo]) -> Result<usize, PeripheralError> {
+        EchoProfile { echoes: extra.to_vec() }.validate()?;
+        let (Some(p), Some(start_noise)) = (self.active.as_mut(), self.ping_noise.as_ref()) else {
+            return Ok(0);
+        };
+        let elapsed_us = (self.now_t - p.start_t) as f64 / crate::time::T_PER_US as f64;
+        let k = p.set as usize;
+        let before = self.profiles[k].echoes.len();
+        // The comparator's own arrival time (`first_crossing`): a pulse adds nothing at or
+        // before it, so ticks up to the device's time are untouched.
+        self.profiles[k].echoes.extend(
+            extra
+                .iter()
+                .filter(|e| 2.0 * e.range_mm / acoustics::SPEED_OF_SOUND_MM_PER_US >= elapsed_us),
+        );
+        let taken = self.profiles[k].echoes.len() - before;
+        if taken > 0 {
+            let mut noise = start_noise.clone();
+            let crossing = self.fe.first_crossing(&self.profiles[k], p.hold_min, &mut noise);
+            let ticks = crossing.unwrap_or(self.fe.timeout_ticks);
+            p.count = ticks.min(u16::MAX as u32) as u16;
+            p.timed_out = crossing.is_none();
+            p.done_t = p.start_t + ticks as u64 * self.fe.tick_t;
+            self.noise[k] = noise;
+        }
+        Ok(taken)
+    }
+
     fn start(&mut self, set: SonarSet, now_t: u64) {
         let hold_min = ctrl::HOLD_MIN.get(self.ctrl) == 1;
         let k = set as usize;
+        self.ping_noise = Some(self.noise[k].clone());
         let crossing = self.fe.first_crossing(&self.profiles[k], hold_min, &mut self.noise[k]);
         let ticks = crossing.unwrap_or(self.fe.timeout_ticks);
         self.active = Some(PingRecord {
@@ -265,6 +312,7 @@ impl Device for Sonar {
     fn advance_to(&mut self, now_t: u64) {
         self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         if let Some(p) = self.active.take_if(|p| p.done_t <= self.now_t) {
+            self.ping_noise = None;
             self.range = p.count;
             self.status = status::BUSY.put(self.status, 0);
             self.status = status::DONE.put(self.status, 1);
@@ -404,6 +452,7 @@ impl Sonar {
             last: self.last.as_ref().map(PingRecord::state),
             profiles: self.profiles.clone().map(|p| p.state()),
             noise: self.noise.clone(),
+            ping_noise: self.ping_noise.clone(),
         }
     }
 
@@ -419,6 +468,7 @@ impl Sonar {
             last: s.last.as_ref().map(PingRecord::from_state),
             profiles: s.profiles.clone().map(|p| EchoProfile::from_state(&p)),
             noise: s.noise.clone(),
+            ping_noise: s.ping_noise.clone(),
         }
     }
 }
