@@ -105,16 +105,21 @@ fn no_tunnelling_through_a_thin_box_at_one_metre_per_second() {
 }
 
 #[test]
-fn robots_are_moving_obstacles_for_each_other() {
+fn a_robot_driving_into_another_pushes_it_inelastically() {
     // A at x = 0 facing +x, B at x = 400 facing -x (its nose at 300, its back at 430).
-    // A's nose stops at B's nose: 300, so A's axle at 200. B stands still.
+    // A's nose meets B's nose after 200 mm (20 steps of 10 mm). From then on every step is an
+    // inelastic contact of two equal bodies (no motors here: B's wheels want 0 each step, A's
+    // 1000 mm/s), so the pair goes at 500 mm/s: 80 more steps of 5 mm, 400 mm. A's axle ends
+    // at 200 + 400 = 600, B's at 400 + 400 = 800, noses still touching. Only A drove into B.
     let mut w = rect_world(2000.0, 2000.0);
     let a = w.add_robot(C, Pose::default(), 0);
     let b = w.add_robot(C, Pose::from_degrees(400.0, 0.0, 180.0), 0);
     for _ in 0..100 {
         w.step(&[WheelSpeeds::new(1000.0, 1000.0), WheelSpeeds::default()], 0.01);
     }
-    assert!((w.robots[a].pose.x_mm - 200.0).abs() < 0.01, "{:?}", w.robots[a].pose);
+    assert!((w.robots[a].pose.x_mm - 600.0).abs() < 0.05, "{:?}", w.robots[a].pose);
+    assert!((w.robots[b].pose.x_mm - 800.0).abs() < 0.05, "{:?}", w.robots[b].pose);
+    assert!(w.robots[a].pose.y_mm.abs() < 1e-6 && w.robots[b].pose.y_mm.abs() < 1e-6);
     assert_eq!(w.robots[a].collisions, 1);
     assert_eq!(w.robots[b].collisions, 0);
 }

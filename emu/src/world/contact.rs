@@ -26,10 +26,12 @@
 //!   table 3.2.1, and the friction tables of the Engineering Toolbox); 0.3 is the middle. It
 //!   decides when a corner sticks and the robot swings square to the wall (the friction cone's
 //!   half angle is atan 0.3 = 16.7 degrees) and when it slides.
-//! - **Other robots** are held where they are while one robot moves (each is moved in index
-//!   order against the others' poses): a robot pushing another stalls against it as against a
-//!   wall. (A geared robot that is not driving resists being pushed by its gearbox and tyres;
-//!   pushing it along is not modelled.)
+//! - **Other robots** push and are pushed ([`robot_pairs`], [`solve_joint`]): robots within
+//!   reach of each other are solved together, a robot-robot contact a row in both bodies'
+//!   velocities, in an order fixed by the rows' geometry (not the robots' indices). What each
+//!   robot's motors feel (driven, braked or floating, through tyres of limited traction) comes
+//!   back through the same ground-speed coupling as against a wall; the model, its reasons and
+//!   its hand-computed cases are in docs/hardware.md, "Robots pushing robots".
 //!
 //! The wheels' side of the contact (the motors see the load, the tyres may slip) is in
 //! [`TRACTION_LIMIT_N`] and `MotorChannel::apply_ground_speed`.
@@ -237,36 +239,7 @@ pub fn find_in(
     let body = &world.robots[index];
     let fp = body.chassis.footprint(pose);
     let corners = fp.corners();
-    if let Some(arena) = world.arenas.get(body.arena) {
-        arena_contacts(&arena.shape, Target::Wall(body.arena), &fp, &corners, margin_mm, out);
-    }
-    for (i, o) in world.obstacles.iter().enumerate() {
-        let target = Target::Obstacle(i);
-        match o {
-            Obstacle::Box { centre, size_mm, angle_rad, .. } => {
-                let ob = Obb::new(*centre, *angle_rad, *size_mm / 2.0);
-                if fp.centre.distance(ob.centre)
-                    > fp.half_mm.length() + ob.half_mm.length() + margin_mm
-                {
-                    continue;
-                }
-                obb_pair(&fp, &corners, &ob, target, margin_mm, out);
-            }
-            Obstacle::Cylinder { centre, radius_mm, .. } => {
-                let (d, n_out) = fp.signed_distance(*centre);
-                let gap = d - radius_mm;
-                if gap < margin_mm {
-                    // The robot's nearest outline point, pushed away from the axis.
-                    out.push(Contact {
-                        target,
-                        point: *centre - n_out * d,
-                        normal: -n_out,
-                        gap_mm: gap,
-                    });
-                }
-            }
-        }
-    }
+    env_contacts(world, body.arena, &fp, &corners, margin_mm, out);
     let pair = |j: usize, ofp: &Obb, out: &mut Vec<Contact>| {
         if j == index
             || fp.centre.distance(ofp.centre)
@@ -292,6 +265,267 @@ pub fn find_in(
             }
         }
     }
+}
+
+/// The contacts of robot `index` at `pose` with its arena's wall and the obstacles (no
+/// robots), gaps below `margin_mm`, in [`find`]'s order.
+pub fn find_env(world: &World, index: usize, pose: Pose, margin_mm: f64, out: &mut Vec<Contact>) {
+    out.clear();
+    let body = &world.robots[index];
+    let fp = body.chassis.footprint(pose);
+    env_contacts(world, body.arena, &fp, &fp.corners(), margin_mm, out);
+}
+
+/// The wall and obstacle contacts of footprint `fp` (corners `corners`) in arena `arena`.
+fn env_contacts(
+    world: &World,
+    arena: usize,
+    fp: &Obb,
+    corners: &[DVec2; 4],
+    margin_mm: f64,
+    out: &mut Vec<Contact>,
+) {
+    let fp = *fp;
+    if let Some(a) = world.arenas.get(arena) {
+        arena_contacts(&a.shape, Target::Wall(arena), &fp, corners, margin_mm, out);
+    }
+    for (i, o) in world.obstacles.iter().enumerate() {
+        let target = Target::Obstacle(i);
+        match o {
+            Obstacle::Box { centre, size_mm, angle_rad, .. } => {
+                let ob = Obb::new(*centre, *angle_rad, *size_mm / 2.0);
+                if fp.centre.distance(ob.centre)
+                    > fp.half_mm.length() + ob.half_mm.length() + margin_mm
+                {
+                    continue;
+                }
+                obb_pair(&fp, corners, &ob, target, margin_mm, out);
+            }
+            Obstacle::Cylinder { centre, radius_mm, .. } => {
+                let (d, n_out) = fp.signed_distance(*centre);
+                let gap = d - radius_mm;
+                if gap < margin_mm {
+                    // The robot's nearest outline point, pushed away from the axis.
+                    out.push(Contact {
+                        target,
+                        point: *centre - n_out * d,
+                        normal: -n_out,
+                        gap_mm: gap,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// A contact between two robots: a corner of robot `a` near robot `b`'s outline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairContact {
+    /// The robot whose corner it is.
+    pub a: usize,
+    /// The robot whose outline the corner is near.
+    pub b: usize,
+    /// `a`'s corner; the normal pushes `a` away from `b` (target `Robot(b)`).
+    pub contact: Contact,
+}
+
+/// Every contact between two robots with a gap below `CONTACT_MARGIN_MM` plus both robots'
+/// `travel_mm` (their largest point travel in the step), from the robots' current poses: for
+/// each pair, the corners of each against the other's outline. Each contact comes from one
+/// signed-distance call that does not depend on which robot has the lower index, so swapping
+/// two robots' indices gives the same contacts with `a` and `b` swapped.
+pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -> Vec<PairContact> {
+    let fps: Vec<Obb> = world.robots.iter().map(|r| r.footprint()).collect();
+    let max_travel = travel_mm.iter().copied().fold(0.0, f64::max);
+    let mut out = Vec::new();
+    let mut near = Vec::new();
+    for i in 0..fps.len() {
+        let fi = &fps[i];
+        let others: &[usize] = match grid {
+            Some(g) => {
+                let reach = fi.half_mm.length() + g.max_radius_mm() + CONTACT_MARGIN_MM;
+                g.near(fi.centre, reach + travel_mm[i] + max_travel, &mut near);
+                &near
+            }
+            None => &[],
+        };
+        let mut pair = |j: usize| {
+            if j <= i {
+                return;
+            }
+            let fj = &fps[j];
+            let margin = CONTACT_MARGIN_MM + travel_mm[i] + travel_mm[j];
+            if fi.centre.distance(fj.centre) > fi.half_mm.length() + fj.half_mm.length() + margin {
+                return;
+            }
+            for (a, b, fa, fb) in [(i, j, fi, fj), (j, i, fj, fi)] {
+                for c in fa.corners() {
+                    let (gap, n) = fb.signed_distance(c);
+                    if gap < margin {
+                        let contact =
+                            Contact { target: Target::Robot(b), point: c, normal: n, gap_mm: gap };
+                        out.push(PairContact { a, b, contact });
+                    }
+                }
+            }
+        };
+        if grid.is_some() {
+            others.iter().for_each(|&j| pair(j));
+        } else {
+            (0..fps.len()).for_each(&mut pair);
+        }
+    }
+    out
+}
+
+/// One robot in a joint solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointBody {
+    pub chassis: Chassis,
+    pub pose: Pose,
+    /// The wheel speeds its motors give.
+    pub free: WheelSpeeds,
+    /// Cannot move (its step is not finite): an infinite mass.
+    pub fixed: bool,
+}
+
+/// A row of the joint solve: a contact of body `a` with a wall or obstacle (`b` None) or
+/// with body `b`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointRow {
+    pub a: usize,
+    pub b: Option<usize>,
+    pub contact: Contact,
+}
+
+/// [`solve`] for several robots whose contacts couple them: a robot-robot row constrains the
+/// two bodies' relative normal speed at the point (Coulomb friction on their relative
+/// tangential speed), a wall or obstacle row one body's, as in [`solve`]. The rows are swept
+/// in the order of their geometry (point, then normal, then gap), never of the bodies'
+/// indices, and each body's sideways grip touches only that body, so the solution does not
+/// depend on how the bodies are numbered.
+pub fn solve_joint(bodies: &[JointBody], rows: &[JointRow], dt_s: f64, mu: f64) -> Vec<Solution> {
+    struct Row {
+        a: usize,
+        b: Option<usize>,
+        na: [f64; 3],
+        ta: [f64; 3],
+        nb: [f64; 3],
+        tb: [f64; 3],
+        bias: f64,
+        lambda: f64,
+        tau: f64,
+        nn: f64,
+        tt: f64,
+    }
+    let inv = |k: usize| {
+        if bodies[k].fixed {
+            [0.0; 3]
+        } else {
+            [1.0 / WHEEL_MASS_KG, 1.0 / WHEEL_MASS_KG, 1.0 / ROBOT_MASS_KG]
+        }
+    };
+    let dot = |a: [f64; 3], u: [f64; 3]| a[0] * u[0] + a[1] * u[1] + a[2] * u[2];
+    let eff =
+        |a: [f64; 3], m: [f64; 3]| a[0] * a[0] * m[0] + a[1] * a[1] * m[1] + a[2] * a[2] * m[2];
+    let neg = |a: [f64; 3]| [-a[0], -a[1], -a[2]];
+    let mut sorted: Vec<&JointRow> =
+        rows.iter().filter(|r| r.contact.gap_mm > -PLACED_OVERLAP_MM).collect();
+    sorted.sort_by(|x, y| {
+        let (p, q) = (&x.contact, &y.contact);
+        p.point
+            .x
+            .total_cmp(&q.point.x)
+            .then(p.point.y.total_cmp(&q.point.y))
+            .then(p.normal.x.total_cmp(&q.normal.x))
+            .then(p.normal.y.total_cmp(&q.normal.y))
+            .then(p.gap_mm.total_cmp(&q.gap_mm))
+    });
+    let mut rows: Vec<Row> = sorted
+        .into_iter()
+        .map(|r| {
+            let c = &r.contact;
+            let ba = &bodies[r.a];
+            let (na, ta) = c.rows(&ba.chassis, ba.pose);
+            let (nb, tb) = match r.b {
+                Some(b) => {
+                    let (n, t) = c.rows(&bodies[b].chassis, bodies[b].pose);
+                    (neg(n), neg(t))
+                }
+                None => ([0.0; 3], [0.0; 3]),
+            };
+            let mb = r.b.map_or([0.0; 3], inv);
+            Row {
+                a: r.a,
+                b: r.b,
+                na,
+                ta,
+                nb,
+                tb,
+                bias: -(c.gap_mm - SKIN_MM) / dt_s,
+                lambda: 0.0,
+                tau: 0.0,
+                nn: eff(na, inv(r.a)) + eff(nb, mb),
+                tt: eff(ta, inv(r.a)) + eff(tb, mb),
+            }
+        })
+        .filter(|r| r.nn > 1e-12)
+        .collect();
+    let mut u: Vec<[f64; 3]> = bodies
+        .iter()
+        .map(|b| if b.fixed { [0.0; 3] } else { [b.free.left_mm_s, b.free.right_mm_s, 0.0] })
+        .collect();
+    let free = u.clone();
+    let vel = |u: &[[f64; 3]], r: &Row, n: [f64; 3], nb: [f64; 3]| {
+        dot(n, u[r.a]) + r.b.map_or(0.0, |b| dot(nb, u[b]))
+    };
+    let solution = |u: &[[f64; 3]], k: usize| Solution {
+        speeds: WheelSpeeds::new(u[k][0], u[k][1]),
+        lateral_mm_s: u[k][2],
+        constrained: u[k] != free[k],
+    };
+    if rows.iter().all(|r| vel(&u, r, r.na, r.nb) >= r.bias) {
+        return (0..bodies.len()).map(|k| solution(&u, k)).collect();
+    }
+    let grip = LATERAL_GRIP_N * dt_s * 1000.0;
+    let mut side = vec![0.0; bodies.len()];
+    let apply = |u: &mut [[f64; 3]], k: usize, a: [f64; 3], d: f64| {
+        let m = inv(k);
+        for i in 0..3 {
+            u[k][i] += a[i] * d * m[i];
+        }
+    };
+    for _ in 0..SWEEPS {
+        for r in &mut rows {
+            let lambda = (r.lambda + (r.bias - vel(&u, r, r.na, r.nb)) / r.nn).max(0.0);
+            let d = lambda - r.lambda;
+            r.lambda = lambda;
+            apply(&mut u, r.a, r.na, d);
+            if let Some(b) = r.b {
+                apply(&mut u, b, r.nb, d);
+            }
+            if r.tt > 1e-12 {
+                let limit = mu * r.lambda;
+                let tau = (r.tau - vel(&u, r, r.ta, r.tb) / r.tt).clamp(-limit, limit);
+                let d = tau - r.tau;
+                r.tau = tau;
+                apply(&mut u, r.a, r.ta, d);
+                if let Some(b) = r.b {
+                    apply(&mut u, b, r.tb, d);
+                }
+            }
+        }
+        // Each body's tyres against its sideways slip (touches that body only).
+        for (k, s_k) in side.iter_mut().enumerate() {
+            if bodies[k].fixed {
+                continue;
+            }
+            let s = (*s_k - u[k][2] * ROBOT_MASS_KG).clamp(-grip, grip);
+            apply(&mut u, k, [0.0, 0.0, 1.0], s - *s_k);
+            *s_k = s;
+        }
+    }
+    (0..bodies.len()).map(|k| solution(&u, k)).collect()
 }
 
 /// A point of the robot against a point of the target, both ways: the robot's corners

@@ -3,7 +3,7 @@
 //!
 //! Units: millimetres, seconds, radians inside (degrees only at the scenario file's edge).
 //! Every result is a pure function of the inputs: no clocks, no hash maps, robots are moved
-//! in index order.
+//! from the poses at the start of a step and committed together.
 //!
 //! The smallest use, one robot driving straight at 1 m/s in the paper's arena:
 //!
@@ -52,8 +52,10 @@
 //! Contacts ([`contact`]): a robot that meets a wall, an obstacle or another robot is held
 //! back by it, inelastically (no bounce), and slides along it with Coulomb friction; it turns
 //! on the spot where its footprint allows. The wheel speeds the contact allows go back to the
-//! motor models (the wheels stall or their tyres slip). Pushing on is one collision; backing
-//! off and hitting again is another. Only the robot that moves into something counts it.
+//! motor models (the wheels stall or their tyres slip). Robots within reach of each other are
+//! solved together, so a robot pushes another as far as their motors and tyres allow, the
+//! same whatever their order. Pushing on is one collision; backing off and hitting again is
+//! another. A robot counts it when its own wheels carry its point into the target.
 //!
 //! - [`geometry`]: exact ray, segment, circle, ellipse and rectangle maths.
 //! - [`arena`], [`obstacle`]: what stands in the world.
@@ -174,6 +176,43 @@ pub struct Collision {
     pub normal_mm_s: f64,
 }
 
+/// What a sweep checks a robot's path against.
+#[derive(Clone, Copy)]
+enum Against<'a> {
+    /// Walls, obstacles and the other robots where they stand.
+    Robots(Option<&'a RobotGrid>),
+    /// Walls and obstacles only (the robots are rows of the joint solve).
+    Env,
+}
+
+/// Where one robot goes in a step, before the step is committed.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    start: Pose,
+    pose: Pose,
+    /// The path (mm) of each contact round, added to the odometer one by one.
+    path_mm: [f64; CONTACT_ROUNDS as usize],
+    rounds: usize,
+    blocked: bool,
+    speeds: WheelSpeeds,
+    /// Contacts were found near the robot (bookkeeping must look).
+    near: bool,
+}
+
+impl Plan {
+    fn new(start: Pose, speeds: WheelSpeeds) -> Self {
+        Plan {
+            start,
+            pose: start,
+            path_mm: [0.0; CONTACT_ROUNDS as usize],
+            rounds: 0,
+            blocked: false,
+            speeds,
+            near: false,
+        }
+    }
+}
+
 /// Arenas, obstacles and robots.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct World {
@@ -220,6 +259,18 @@ impl World {
     /// robot (in that order of precedence).
     pub fn obstruction(&self, index: usize, pose: Pose) -> Option<Target> {
         self.obstruction_in(index, pose, None)
+    }
+
+    /// What robot `index` would touch at `pose` of its arena's wall and the obstacles.
+    fn obstruction_env(&self, index: usize, pose: Pose) -> Option<Target> {
+        let body = &self.robots[index];
+        let fp = body.chassis.footprint(pose);
+        if let Some(arena) = self.arenas.get(body.arena) {
+            if !arena.contains_obb(&fp) {
+                return Some(Target::Wall(body.arena));
+            }
+        }
+        self.obstacles.iter().position(|o| o.overlaps_obb(&fp)).map(Target::Obstacle)
     }
 
     /// [`World::obstruction`], other robots looked up in `grid` (the same answer).
@@ -270,20 +321,18 @@ impl World {
             .map(|(j, _)| Target::Robot(j))
     }
 
-    /// Advances every robot by `dt_s` at its wheel speeds, in index order; what each step
-    /// did (the wheel speeds the contacts allowed, new collisions), robot by robot.
+    /// Advances every robot by `dt_s` at its wheel speeds; what each step did (the wheel
+    /// speeds the contacts allowed, new collisions), robot by robot. Robots within reach of
+    /// each other are solved together (they push each other, see [`contact::solve_joint`]),
+    /// every robot moves from the poses at the start of the step, and the poses are committed
+    /// together: the result does not depend on the robots' order.
     pub fn step(&mut self, speeds: &[WheelSpeeds], dt_s: f64) -> Vec<StepOutcome> {
-        speeds
-            .iter()
-            .enumerate()
-            .take(self.robots.len())
-            .map(|(i, w)| self.step_robot(i, *w, dt_s))
-            .collect()
+        self.step_all(speeds, dt_s, None)
     }
 
     /// [`World::step`] with the other robots looked up in a grid (rebuilt into `grid` from
-    /// the poses, kept up to date as each robot moves): the same result, at a cost that grows
-    /// with the robots near each one instead of all of them.
+    /// the poses, then kept up to date as the robots move): the same result, at a cost that
+    /// grows with the robots near each one instead of all of them.
     pub fn step_grid(
         &mut self,
         speeds: &[WheelSpeeds],
@@ -291,24 +340,134 @@ impl World {
         grid: &mut RobotGrid,
     ) -> Vec<StepOutcome> {
         grid.rebuild(&self.robots, GRID_SLACK_MM);
-        speeds
-            .iter()
+        self.step_all(speeds, dt_s, Some(grid))
+    }
+
+    fn step_all(
+        &mut self,
+        speeds: &[WheelSpeeds],
+        dt_s: f64,
+        mut grid: Option<&mut RobotGrid>,
+    ) -> Vec<StepOutcome> {
+        let n = speeds.len().min(self.robots.len());
+        let valid = dt_s > 0.0 && dt_s.is_finite();
+        // A robot whose step is not finite (a NaN or infinite speed) stays put: in the joint
+        // solve it is an infinite mass.
+        let travel: Vec<f64> = (0..self.robots.len())
+            .map(|i| {
+                let t = if i < n && valid {
+                    self.robots[i].chassis.max_point_travel_mm(speeds[i], dt_s)
+                } else {
+                    0.0
+                };
+                if t.is_finite() {
+                    t
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let fixed = |i: usize| {
+            !valid
+                || i >= n
+                || !self.robots[i].chassis.max_point_travel_mm(speeds[i], dt_s).is_finite()
+        };
+        let pairs = if valid && n > 1 {
+            contact::robot_pairs(self, &travel, grid.as_deref())
+        } else {
+            Vec::new()
+        };
+        let mut coupled = vec![false; self.robots.len()];
+        for p in &pairs {
+            coupled[p.a] = true;
+            coupled[p.b] = true;
+        }
+        let mut plans: Vec<Option<Plan>> = (0..n)
+            .map(|i| {
+                if fixed(i) || coupled[i] {
+                    None
+                } else {
+                    Some(self.plan_alone(i, speeds[i], dt_s, grid.as_deref()))
+                }
+            })
+            .collect();
+        if !pairs.is_empty() {
+            // Robots beyond the speeds given are not stepped: held, an infinite mass.
+            let group: Vec<usize> = (0..self.robots.len()).filter(|&i| coupled[i]).collect();
+            let local = |i: usize| group.binary_search(&i).ok();
+            let mut rows = Vec::new();
+            let mut env = Vec::new();
+            let bodies: Vec<contact::JointBody> = group
+                .iter()
+                .map(|&i| contact::JointBody {
+                    chassis: self.robots[i].chassis,
+                    pose: self.robots[i].pose,
+                    free: speeds.get(i).copied().unwrap_or_default(),
+                    fixed: fixed(i),
+                })
+                .collect();
+            for (k, &i) in group.iter().enumerate() {
+                if bodies[k].fixed {
+                    continue;
+                }
+                let margin = contact::CONTACT_MARGIN_MM + travel[i];
+                contact::find_env(self, i, self.robots[i].pose, margin, &mut env);
+                rows.extend(env.iter().map(|c| contact::JointRow { a: k, b: None, contact: *c }));
+            }
+            for p in &pairs {
+                if let (Some(a), Some(b)) = (local(p.a), local(p.b)) {
+                    rows.push(contact::JointRow { a, b: Some(b), contact: p.contact });
+                }
+            }
+            let solved = contact::solve_joint(&bodies, &rows, dt_s, contact::WALL_FRICTION);
+            for (k, &i) in group.iter().enumerate() {
+                if !bodies[k].fixed {
+                    plans[i] = Some(self.plan_coupled(i, speeds[i], solved[k], dt_s));
+                }
+            }
+        }
+        // Commit every pose, then book the contacts against the new poses.
+        for (i, plan) in plans.iter().enumerate() {
+            if let Some(p) = plan {
+                self.robots[i].pose = p.pose;
+                for d in &p.path_mm[..p.rounds] {
+                    self.robots[i].distance_mm += d;
+                }
+            }
+        }
+        if let Some(g) = grid.as_deref_mut() {
+            for i in 0..n {
+                g.update(i, &self.robots[i]);
+            }
+        }
+        plans
+            .into_iter()
             .enumerate()
-            .take(self.robots.len())
-            .map(|(i, w)| {
-                let out = self.step_robot_in(i, *w, dt_s, Some(grid));
-                grid.update(i, &self.robots[i]);
-                out
+            .map(|(i, plan)| match plan {
+                None => StepOutcome {
+                    blocked: self.robots[i].in_contact,
+                    speeds: WheelSpeeds::default(),
+                    ..StepOutcome::default()
+                },
+                Some(p) => {
+                    let collisions = self.book(i, p.start, speeds[i], p.near, grid.as_deref());
+                    StepOutcome {
+                        blocked: p.blocked,
+                        new_collision: !collisions.is_empty(),
+                        speeds: p.speeds,
+                        collisions,
+                    }
+                }
             })
             .collect()
     }
 
-    /// Advances one robot by `dt_s` with its wheels wanting speeds `w`. The contacts near the
-    /// robot limit the speeds ([`contact::solve`]: inelastic, Coulomb friction); the robot
-    /// then drives the resulting arc in sub-steps of at most [`MAX_SUBSTEP_TRAVEL_MM`], and a
-    /// sub-step that still meets something (a long step the linearised contacts did not
-    /// foresee) ends at the contact, found by bisection, and the rest of the step is solved
-    /// again from there (up to [`CONTACT_ROUNDS`] times).
+    /// Advances one robot by `dt_s` with its wheels wanting speeds `w`, the other robots held
+    /// where they are. The contacts near the robot limit the speeds ([`contact::solve`]:
+    /// inelastic, Coulomb friction); the robot then drives the resulting arc in sub-steps of
+    /// at most [`MAX_SUBSTEP_TRAVEL_MM`], and a sub-step that still meets something (a long
+    /// step the linearised contacts did not foresee) ends at the contact, found by bisection,
+    /// and the rest of the step is solved again from there (up to [`CONTACT_ROUNDS`] times).
     /// A robot that starts overlapping something moves freely until it is clear.
     pub fn step_robot(&mut self, index: usize, w: WheelSpeeds, dt_s: f64) -> StepOutcome {
         self.step_robot_in(index, w, dt_s, None)
@@ -323,46 +482,140 @@ impl World {
         dt_s: f64,
         grid: Option<&RobotGrid>,
     ) -> StepOutcome {
-        let chassis = self.robots[index].chassis;
-        let travel = chassis.max_point_travel_mm(w, dt_s);
-        let idle = StepOutcome {
-            blocked: self.robots[index].in_contact,
-            speeds: WheelSpeeds::default(),
-            ..StepOutcome::default()
-        };
+        let travel = self.robots[index].chassis.max_point_travel_mm(w, dt_s);
         // Not finite (a NaN or infinite speed from a broken model): the robot stays put.
         if dt_s <= 0.0 || !travel.is_finite() || !dt_s.is_finite() {
-            return idle;
+            return StepOutcome {
+                blocked: self.robots[index].in_contact,
+                speeds: WheelSpeeds::default(),
+                ..StepOutcome::default()
+            };
         }
-        let mut pose = self.robots[index].pose;
+        let p = self.plan_alone(index, w, dt_s, grid);
+        self.robots[index].pose = p.pose;
+        for d in &p.path_mm[..p.rounds] {
+            self.robots[index].distance_mm += d;
+        }
+        let collisions = self.book(index, p.start, w, p.near, grid);
+        StepOutcome {
+            blocked: p.blocked,
+            new_collision: !collisions.is_empty(),
+            speeds: p.speeds,
+            collisions,
+        }
+    }
+
+    /// Where robot `index` goes in `dt_s` wanting `w`, every other robot held where it is.
+    fn plan_alone(
+        &self,
+        index: usize,
+        w: WheelSpeeds,
+        dt_s: f64,
+        grid: Option<&RobotGrid>,
+    ) -> Plan {
+        let chassis = self.robots[index].chassis;
+        let start = self.robots[index].pose;
+        let mut plan = Plan::new(start, w);
         let mut left_s = dt_s;
-        let mut blocked = false;
-        let mut speeds = w;
         let mut contacts = Vec::new();
         for _ in 0..CONTACT_ROUNDS {
             let margin = contact::CONTACT_MARGIN_MM + chassis.max_point_travel_mm(w, left_s);
-            contact::find_in(self, index, pose, margin, grid, &mut contacts);
+            contact::find_in(self, index, plan.pose, margin, grid, &mut contacts);
             let solution =
-                contact::solve(&chassis, pose, w, &contacts, left_s, contact::WALL_FRICTION);
-            speeds = solution.speeds;
-            blocked |= solution.constrained;
-            let (end, done) = self.sweep(index, pose, speeds, solution.lateral_mm_s, left_s, grid);
-            self.robots[index].distance_mm += end.1;
-            pose = end.0;
+                contact::solve(&chassis, plan.pose, w, &contacts, left_s, contact::WALL_FRICTION);
+            plan.speeds = solution.speeds;
+            plan.blocked |= solution.constrained;
+            let (end, done) = self.sweep(
+                index,
+                plan.pose,
+                plan.speeds,
+                solution.lateral_mm_s,
+                left_s,
+                Against::Robots(grid),
+            );
+            plan.path_mm[plan.rounds] = end.1;
+            plan.rounds += 1;
+            plan.pose = end.0;
             if done >= 1.0 {
                 break;
             }
-            blocked = true;
+            plan.blocked = true;
             left_s *= 1.0 - done;
         }
-        let approach_pose = self.robots[index].pose;
-        self.robots[index].pose = pose;
-        // Contact bookkeeping: a target is touched when a gap closes to TOUCH_MM while the
-        // robot moves towards it (one collision), untouched when all its gaps exceed
-        // RELEASE_MM.
-        // The solve's search reached at least RELEASE_MM: nothing found and nothing touched
-        // means nothing to book.
-        if !contacts.is_empty() || !self.robots[index].touching.is_empty() {
+        plan.near = !contacts.is_empty();
+        plan
+    }
+
+    /// Where coupled robot `index` goes in `dt_s` with the joint solve's `first` solution:
+    /// the arc swept against walls and obstacles (the other robots' rows are in the solve);
+    /// a sweep that meets a wall or obstacle the linearised rows did not foresee is solved
+    /// again from there against walls and obstacles.
+    fn plan_coupled(
+        &self,
+        index: usize,
+        w: WheelSpeeds,
+        first: contact::Solution,
+        dt_s: f64,
+    ) -> Plan {
+        let chassis = self.robots[index].chassis;
+        let start = self.robots[index].pose;
+        let mut plan =
+            Plan { blocked: first.constrained, near: true, ..Plan::new(start, first.speeds) };
+        let mut solution = first;
+        let mut left_s = dt_s;
+        let mut contacts = Vec::new();
+        for round in 0..CONTACT_ROUNDS {
+            if round > 0 {
+                let margin = contact::CONTACT_MARGIN_MM + chassis.max_point_travel_mm(w, left_s);
+                contact::find_env(self, index, plan.pose, margin, &mut contacts);
+                let wish = plan.speeds;
+                solution = contact::solve(
+                    &chassis,
+                    plan.pose,
+                    wish,
+                    &contacts,
+                    left_s,
+                    contact::WALL_FRICTION,
+                );
+                plan.speeds = solution.speeds;
+            }
+            let (end, done) = self.sweep(
+                index,
+                plan.pose,
+                plan.speeds,
+                solution.lateral_mm_s,
+                left_s,
+                Against::Env,
+            );
+            plan.path_mm[plan.rounds] = end.1;
+            plan.rounds += 1;
+            plan.pose = end.0;
+            if done >= 1.0 {
+                break;
+            }
+            plan.blocked = true;
+            left_s *= 1.0 - done;
+        }
+        plan
+    }
+
+    /// Contact bookkeeping for robot `index`, moved from `approach_pose` wanting `w`: a target
+    /// is touched when a gap closes to TOUCH_MM while the robot moves towards it (one
+    /// collision), untouched when all its gaps exceed RELEASE_MM. `near`: the step's search
+    /// found something (it reached at least RELEASE_MM, so nothing found and nothing touched
+    /// means nothing to book).
+    fn book(
+        &mut self,
+        index: usize,
+        approach_pose: Pose,
+        w: WheelSpeeds,
+        near: bool,
+        grid: Option<&RobotGrid>,
+    ) -> Vec<Collision> {
+        let chassis = self.robots[index].chassis;
+        let pose = self.robots[index].pose;
+        let mut contacts = Vec::new();
+        if near || !self.robots[index].touching.is_empty() {
             contact::find_in(self, index, pose, contact::RELEASE_MM, grid, &mut contacts);
         }
         let mut collisions = Vec::new();
@@ -386,7 +639,7 @@ impl World {
         }
         body.touching.sort();
         body.in_contact = !body.touching.is_empty();
-        StepOutcome { blocked, new_collision: !collisions.is_empty(), speeds, collisions }
+        collisions
     }
 
     /// Drives robot `index` from `pose` along the arc of `w` for `dt_s`, sub-step by
@@ -399,7 +652,7 @@ impl World {
         w: WheelSpeeds,
         lateral_mm_s: f64,
         dt_s: f64,
-        grid: Option<&RobotGrid>,
+        against: Against<'_>,
     ) -> ((Pose, f64), f64) {
         let chassis = self.robots[index].chassis;
         let travel = chassis.max_point_travel_mm(w, dt_s) + lateral_mm_s.abs() * dt_s;
@@ -424,9 +677,11 @@ impl World {
             let next = integrate(pose, sub_dt);
             // Blocked, unless already overlapping at the sub-step's start (a robot placed
             // in a wall moves freely until clear); that rare case is checked only here.
-            if self.obstruction_in(index, next, grid).is_none()
-                || self.obstruction_in(index, pose, grid).is_some()
-            {
+            let blocked = |p: Pose| match against {
+                Against::Robots(grid) => self.obstruction_in(index, p, grid),
+                Against::Env => self.obstruction_env(index, p),
+            };
+            if blocked(next).is_none() || blocked(pose).is_some() {
                 path_mm += next.position().distance(pose.position());
                 pose = next;
                 continue;
@@ -434,7 +689,7 @@ impl World {
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             for _ in 0..CONTACT_BISECTIONS {
                 let mid = (lo + hi) / 2.0;
-                if self.obstruction_in(index, integrate(pose, sub_dt * mid), grid).is_none() {
+                if blocked(integrate(pose, sub_dt * mid)).is_none() {
                     lo = mid;
                 } else {
                     hi = mid;
