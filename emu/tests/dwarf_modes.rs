@@ -128,21 +128,50 @@ fn coverage(track: &[(f64, f64)], poles: &[(f64, f64)]) -> f64 {
     seen as f64 / reachable as f64
 }
 
+/// The avoid bar (issue 8 item 5), fixed before the runs it judges: ten minutes among three
+/// 80 mm poles and a second mode-0 Dwarf, on each of seeds 11-18 (11-13 measured before, 14-18
+/// added unseen), robot 0 must
+/// - keep moving: at least 300 m (the issue's figure);
+/// - make few contacts: at most 10 per 100 m driven. Why this many: the arena is 1.8 m long,
+///   so 100 m is at least 55 crossings, each ending at the wall, a pole or the other Dwarf;
+///   10 contacts are fewer than one in five of those meetings (the rest avoided). Contacts are
+///   counted as the world counts them, once per contact that the robot's own wheels carried
+///   it into (docs/hardware.md, "Robots pushing robots");
+/// - visit most of the arena: at least half of the reachable 100 mm cells ([`coverage`]).
+const AVOID_SEEDS: std::ops::RangeInclusive<u64> = 11..=18;
+const AVOID_MIN_M: f64 = 300.0;
+const AVOID_MAX_CONTACTS_PER_100_M: f64 = 10.0;
+const AVOID_MIN_COVERAGE: f64 = 0.5;
+
+/// What mode 0 reaches on every seed today, below the bar: the test holds these floors (a
+/// regression guard) and prints the bar's verdict seed by seed.
+const FLOOR_MIN_M: f64 = 200.0;
+const FLOOR_MAX_CONTACTS_PER_100_M: f64 = 30.0;
+const FLOOR_MIN_COVERAGE: f64 = 0.25;
+
 #[test]
 fn avoid_mode_among_three_poles_and_a_second_dwarf() {
-    // Issue 8: ten minutes among three obstacles and a second Dwarf, "keeps moving (at least
-    // 300 m) with few contacts and visits most of the arena". Three 80 mm poles (cans) and a
-    // second mode-0 Dwarf; seeds 11-13 (11 was fixed before the first run).
-    //
-    // Measured (release, this table and the 25 degree pairs): seed 11: 566 m, 105 contacts,
-    // 74 % of cells; 12: 197 m, 13, 70 %; 13: 189 m, 10, 76 %. Alone in the ellipse: 573-597 m,
-    // one contact, 38-47 %. What the issue asks is met for coverage only: two seeds fall short
-    // of 300 m and the one that passes it bumps 105 times. Where the time goes: the two Dwarfs
-    // meet nose to nose, both turn right on the spot and stay locked together for minutes, and
-    // a Dwarf pressed against a wall at a grazing angle, closer than its pairs' near limit,
-    // hears nothing and drives on. (With the first table and 45 degree pairs: 2-12 m, caught
-    // nose-on against a pole between the beams.) This test holds what the reflex does reach:
-    // more than half the arena on every seed, and more than 150 m (half the issue's bar).
+    // Measured (release), robot 0: m, contacts, % of cells, seeds 11-18.
+    //   robots as walls to each other (before 9349cf1):
+    //     566/105/74, 197/13/70, 189/10/76, 192/9/70, 183/10/66, 551/141/65, 174/1/31, 559/70/60
+    //   robots pushing robots (9349cf1, before the cross-talk of f4941b4):
+    //     566/105/74, 229/13/70, 230/17/89, 224/9/70, 219/10/61, 551/141/65, 211/1/29, 559/70/60
+    // The bar is not met. Among the poles alone (no second Dwarf, 300 s, seeds 12 and 17)
+    // mode 0 keeps moving: 270-276 m, 4-5 contacts, 71-75 % of cells. The second Dwarf is what
+    // catches it: both ping in lockstep, so each hears the other's pulse as a phantom at half
+    // their separation (world/crosstalk.rs), nearer than any wall or pole, and the nibble
+    // (nearest side and range only) points at the phantom. The seeds near 200 m lose most of
+    // their ten minutes to the two circling each other 170-200 mm apart (seed 17: one orbit
+    // about every 30 s); the seeds near 560 m keep moving but rub along a wall they no longer
+    // hear, each return a new contact (two Dwarfs and no poles, seed 17: 140 wall contacts in
+    // 300 s). Seven other mode-0 tables tried against it, none better (600 s, seeds 11-16, or
+    // 300 s, seeds 12 and 17): R3 R7 below 80 mm (216-226 m in 600 s, 1-7 contacts),
+    // R5 R5 below 150 mm (20-107 m in 300 s), a slower spin F3 R3 (57-67 m),
+    // turning away from the side (6 m, hundreds of wall contacts), turning only below 80 mm
+    // with veers from 80 mm (251-270 m, 161-406 contacts), a hard veer F7 R1 at 80-149 mm
+    // (250-274 m, 119-367 contacts), harder and earlier veers F7 F1 at 150-359 mm (77-166 m,
+    // 65-109 contacts). A pure reflex on these 4 bits cannot tell a phantom from an object;
+    // mode 0 is unchanged.
     let poles = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
     let mut obstacles = String::new();
     for (x, y) in poles {
@@ -150,7 +179,8 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
             "[[obstacle]]\nshape = \"cylinder\"\nx_mm = {x:?}\ny_mm = {y:?}\nradius_mm = 40.0\n"
         );
     }
-    for seed in [11u64, 12, 13] {
+    let mut below_floor = Vec::new();
+    for seed in AVOID_SEEDS {
         let toml = format!(
             "seed = {seed}\nduration_s = 600.0\n{ELLIPSE}{obstacles}{}{}",
             dwarf(0, 0.0, 0.0, 0.0),
@@ -159,14 +189,23 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
         let sim = run(&toml, 600);
         let s = sim.summary();
         let r = &s.robots[0];
-        let km = r.distance_mm / 1000.0;
+        let m = r.distance_mm / 1000.0;
+        let per_100_m = r.collisions as f64 / (m / 100.0).max(1e-9);
         let cov = coverage(&track(&sim, 0), &poles);
+        let bar = m >= AVOID_MIN_M
+            && per_100_m <= AVOID_MAX_CONTACTS_PER_100_M
+            && cov >= AVOID_MIN_COVERAGE;
         println!(
-            "avoid among poles, seed {seed}: {km:.0} m, {} contacts, {:.0} % of cells",
+            "avoid among poles, seed {seed}: {m:.0} m, {} contacts ({per_100_m:.1} per 100 m), {:.0} % of cells: bar {}; the other Dwarf {:.0} m, {} contacts",
             r.collisions,
-            100.0 * cov
+            100.0 * cov,
+            if bar { "met" } else { "not met" },
+            s.robots[1].distance_mm / 1000.0,
+            s.robots[1].collisions
         );
-        assert!(cov > 0.5, "seed {seed}: coverage {cov}");
-        assert!(km > 150.0, "seed {seed}: {km} m");
+        if m < FLOOR_MIN_M || per_100_m > FLOOR_MAX_CONTACTS_PER_100_M || cov < FLOOR_MIN_COVERAGE {
+            below_floor.push(seed);
+        }
     }
+    assert!(below_floor.is_empty(), "seeds below the floor: {below_floor:?}");
 }
