@@ -14,6 +14,7 @@
 //! comparison. A CPU in HALT skips straight to the next device event.
 
 use super::memory::{self, Region, RAM_SIZE, ROM_SIZE};
+use super::spin::{self, Recorder, Turn};
 use super::{BoardError, Surroundings};
 use crate::bus::{Bus, Cycle};
 use crate::time::Tstates;
@@ -134,6 +135,14 @@ pub struct LearnerHardware {
 pub struct LearnerBus<'a, S: Surroundings> {
     pub hw: &'a mut LearnerHardware,
     pub env: &'a mut S,
+    /// A stable port was read (see [`super::spin`]): the run may try to skip a polling loop.
+    stable_read: bool,
+}
+
+impl<'a, S: Surroundings> LearnerBus<'a, S> {
+    pub fn new(hw: &'a mut LearnerHardware, env: &'a mut S) -> Self {
+        LearnerBus { hw, env, stable_read: false }
+    }
 }
 
 /// A learning robot's electronics.
@@ -206,6 +215,12 @@ impl LearnerHardware {
     /// The RAM, from 8000h.
     pub fn ram(&self) -> &[u8] {
         &self.ram
+    }
+
+    /// The bus's latches as a snapshot saves them: (the last opcode fetched was EDh, /INT is
+    /// known not to change before this T-state, the /INT level).
+    pub fn bus_latches(&self) -> (bool, u64, bool) {
+        (self.last_fetch_was_ed, self.int_valid_until, self.int_level)
     }
 
     /// The device `id` selects.
@@ -382,6 +397,7 @@ impl<S: Surroundings> Bus for LearnerBus<'_, S> {
     }
 
     fn input(&mut self, port: u16, t: Tstates) -> u8 {
+        self.stable_read |= spin::stable_port(port).is_some();
         let v = self.hw.port_read(port, t.0);
         self.hw.record(t, Cycle::IoRead, port, v);
         v
@@ -421,13 +437,26 @@ impl LearningRobot {
 
     /// Runs one CPU step (see [`Z80::step`]).
     pub fn step<S: Surroundings>(&mut self, env: &mut S) -> u32 {
-        let mut bus = LearnerBus { hw: &mut self.hw, env };
+        let mut bus = LearnerBus::new(&mut self.hw, env);
         self.cpu.step(&mut bus)
     }
 
     /// Runs until the CPU clock reaches `until`; the last instruction may end past it. A CPU in
-    /// HALT skips whole 4 T NOP cycles up to the next device event or `until`.
+    /// HALT skips whole 4 T NOP cycles up to the next device event or `until`; a CPU in a
+    /// polling loop proved idle skips whole turns of it the same way ([`super::spin`]).
     pub fn run_until<S: Surroundings>(&mut self, until: Tstates, env: &mut S) {
+        self.run_until_with(until, env, true);
+    }
+
+    /// [`LearningRobot::run_until`] with the polling-loop skip on or off (off: every turn
+    /// stepped; the reference the skip is tested against). Returns the turns skipped.
+    pub fn run_until_with<S: Surroundings>(
+        &mut self,
+        until: Tstates,
+        env: &mut S,
+        spin: bool,
+    ) -> u64 {
+        let mut skipped = 0;
         while self.cpu.t < until {
             if self.cpu.regs.halted {
                 self.skip_idle(until);
@@ -435,10 +464,66 @@ impl LearningRobot {
                     break;
                 }
             }
-            let mut bus = LearnerBus { hw: &mut self.hw, env: &mut *env };
+            let mut bus = LearnerBus::new(&mut self.hw, &mut *env);
             self.cpu.step(&mut bus);
+            if bus.stable_read && spin && self.hw.trace.is_none() {
+                skipped += self.skip_spin(until, env);
+            }
         }
         self.hw.sync_devices(self.cpu.t.0);
+        skipped
+    }
+
+    /// Right after a step that read a stable port: runs one more turn of the loop through a
+    /// [`Recorder`] and, if it proves a fixed point, accounts for every further turn that ends
+    /// before anything the loop reads can change (see [`super::spin`]); how many.
+    #[inline(never)]
+    fn skip_spin<S: Surroundings>(&mut self, until: Tstates, env: &mut S) -> u64 {
+        let Some(turn) = self.prove_turn(until, env) else {
+            return 0;
+        };
+        let now = self.cpu.t.0;
+        let mut horizon = self.hw.int_valid_until.min(until.0);
+        for &(_, _, dev) in &turn.reads[..turn.n_reads] {
+            if let Some(e) = self.hw.device(dev).next_event_t() {
+                horizon = horizon.min(e);
+            }
+        }
+        // Every skipped turn's last /INT sample (its end - 1) and reads come before `horizon`.
+        let n = horizon.saturating_sub(now) / turn.period_t;
+        if n == 0 {
+            return 0;
+        }
+        // The devices as the last skipped turn leaves them: its reads, at their T-states.
+        let shift_t = n * turn.period_t;
+        for &(port, t, _) in &turn.reads[..turn.n_reads] {
+            self.hw.port_read(port, t + shift_t);
+        }
+        self.cpu.skip_loop_iterations(n, turn.period_t, turn.m1);
+        n
+    }
+
+    /// Steps on from PC `p` (just after a stable read) through a [`Recorder`] until a step that
+    /// reads a stable port ends at `p` again; the turn, if it is a fixed point.
+    fn prove_turn<S: Surroundings>(&mut self, until: Tstates, env: &mut S) -> Option<Turn> {
+        let before = self.cpu.clone();
+        let mut bus = LearnerBus::new(&mut self.hw, env);
+        let mut rec = Recorder::new(&mut bus);
+        for _ in 0..spin::MAX_STEPS {
+            if self.cpu.t >= until || self.cpu.regs.halted {
+                return None;
+            }
+            rec.stable_read = false;
+            self.cpu.step(&mut rec);
+            if rec.spoiled {
+                return None;
+            }
+            if rec.stable_read && self.cpu.regs.pc == before.regs.pc {
+                let (period_t, m1) = spin::fixed_point(&before, &self.cpu)?;
+                return Some(Turn { period_t, m1, reads: rec.reads, n_reads: rec.n_reads });
+            }
+        }
+        None
     }
 
     /// [`LearningRobot::run_until`] under the eyes of `probe`, which is shown the CPU and the
@@ -463,7 +548,7 @@ impl LearningRobot {
                 self.skip_idle(until);
             }
             if self.cpu.t < until {
-                let mut bus = LearnerBus { hw: &mut self.hw, env: &mut *env };
+                let mut bus = LearnerBus::new(&mut self.hw, &mut *env);
                 self.cpu.step(&mut bus);
             }
             let mut cycles =

@@ -12,6 +12,7 @@ pub mod dwarf;
 pub mod hw_inc;
 pub mod learner;
 pub mod memory;
+pub(crate) mod spin;
 
 pub use dwarf::{DwarfLatch, SevenDwarf};
 

@@ -197,6 +197,19 @@ impl Z80 {
         self.regs.p = false;
     }
 
+    /// Accounts for `n` more runs of a loop iteration that the board has proved to be a fixed
+    /// point of the machine (it ran one and found every register, flag and hidden latch as
+    /// before, except the clock and R): the clock moves by `n * period_t` and R's low seven
+    /// bits by `n * m1_per_iteration` (its M1 cycles per iteration), exactly what running the
+    /// iterations would do. The board is responsible for the proof (its bus answers must not
+    /// change over the skipped time); see `robo80-emu`'s `board::spin`.
+    pub fn skip_loop_iterations(&mut self, n: u64, period_t: u64, m1_per_iteration: u8) {
+        self.t += n * period_t;
+        let r = self.regs.r;
+        let m1 = n.wrapping_mul(m1_per_iteration as u64);
+        self.regs.r = (r & 0x80) | ((r as u64).wrapping_add(m1) & 0x7F) as u8;
+    }
+
     /// What the last [`Z80::step`] did (None before the first).
     pub fn last_step(&self) -> Option<StepKind> {
         self.last_kind
