@@ -11,7 +11,8 @@
 //!
 //! Time: devices are advanced lazily, at the T-state of each port access and whenever the
 //! CPU samples /INT; between device events the line cannot change, so sampling it costs a
-//! comparison. A CPU in HALT skips straight to the next device event.
+//! comparison. A CPU in HALT skips straight to the next device event, and one in a polling
+//! loop proved idle skips whole turns of it ([`super::spin`]).
 
 use super::memory::{self, Region, RAM_SIZE, ROM_SIZE};
 use super::spin::{self, Recorder, Turn};
