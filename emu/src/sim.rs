@@ -263,6 +263,8 @@ pub struct Sim {
     all_pairs: bool,
     /// The sensors' grid holds this quantum's poses (set when the quantum begins).
     grid_live: bool,
+    /// The wheel speeds' buffer, reused every quantum (not state: refilled each time).
+    step_speeds: Vec<WheelSpeeds>,
 }
 
 /// What a snapshot holds of a [`Sim`] (see [`Sim::from_saved`]).
@@ -438,6 +440,7 @@ impl Sim {
             motion_grid: RobotGrid::default(),
             all_pairs: false,
             grid_live: false,
+            step_speeds: Vec::new(),
         })
     }
 
@@ -463,6 +466,7 @@ impl Sim {
             motion_grid: RobotGrid::default(),
             all_pairs: false,
             grid_live: false,
+            step_speeds: Vec::new(),
         }
     }
 
@@ -568,8 +572,9 @@ impl Sim {
         self.open_quantum_end = None;
         self.commit_pings(end);
         self.exchange_ir(end);
-        let speeds: Vec<WheelSpeeds> =
-            self.robots.iter_mut().map(|r| r.machine.wheel_speeds()).collect();
+        let mut speeds = std::mem::take(&mut self.step_speeds);
+        speeds.clear();
+        speeds.extend(self.robots.iter_mut().map(|r| r.machine.wheel_speeds()));
         let dt_s = QUANTUM_T as f64 / crate::time::CPU_CLOCK_HZ as f64;
         let outcomes = if self.all_pairs || self.world.robots.len() < GRID_MIN_ROBOTS {
             self.world.step(&speeds, dt_s)
@@ -593,6 +598,7 @@ impl Sim {
                 });
             }
         }
+        self.step_speeds = speeds;
         self.now = end;
     }
 

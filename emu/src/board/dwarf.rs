@@ -106,8 +106,7 @@ impl SevenDwarf {
                 // An invalid profile from the world keeps the last one.
                 let _ = self.sonar.set_echo_profile(pair, env.echo_profile(set, ping_t));
             }
-            self.left.advance_to(latch_t);
-            self.right.advance_to(latch_t);
+            DwarfMotor::advance_pair_to(&mut self.left, &mut self.right, latch_t);
             self.sonar.advance_to(latch_t);
             let address = eeprom_address(self.mode, self.sonar.nibble());
             let data = self.eeprom.read(address);
@@ -119,8 +118,7 @@ impl SevenDwarf {
             }
             self.latches.push(DwarfLatch { t: Tstates(latch_t), address, data });
         }
-        self.left.advance_to(until.0);
-        self.right.advance_to(until.0);
+        DwarfMotor::advance_pair_to(&mut self.left, &mut self.right, until.0);
         self.now = self.now.max(until);
     }
 

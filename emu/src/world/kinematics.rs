@@ -140,16 +140,29 @@ impl Chassis {
     /// The footprint rectangle at a pose.
     pub fn footprint(&self, pose: Pose) -> Obb {
         let mid_x = (self.back_x_mm + self.front_x_mm) / 2.0;
-        Obb::new(
-            pose.to_world(DVec2::new(mid_x, 0.0)),
-            pose.heading_rad,
-            DVec2::new((self.front_x_mm - self.back_x_mm) / 2.0, self.width_mm / 2.0),
-        )
+        // One sine and cosine for the centre and the axis (`to_world` and `Obb::new` would
+        // each take the same pair).
+        let axis = pose.forward();
+        Obb {
+            centre: pose.position() + axis.rotate(DVec2::new(mid_x, 0.0)),
+            axis,
+            half_mm: DVec2::new((self.front_x_mm - self.back_x_mm) / 2.0, self.width_mm / 2.0),
+        }
     }
 
     /// The farthest footprint point from the rear axle centre (mm): bounds how far any point
     /// of the body moves for a given turn.
     pub fn reach_mm(&self) -> f64 {
+        // Every robot so far has this chassis: its reach is worked out once (a hypot per
+        // call was 3 % of a Dwarf's run; the same value).
+        static LEARNING_REACH_MM: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+        if *self == Chassis::LEARNING {
+            return *LEARNING_REACH_MM.get_or_init(|| Chassis::LEARNING.reach_uncached_mm());
+        }
+        self.reach_uncached_mm()
+    }
+
+    fn reach_uncached_mm(&self) -> f64 {
         let x = self.back_x_mm.abs().max(self.front_x_mm.abs());
         x.hypot(self.width_mm / 2.0)
     }

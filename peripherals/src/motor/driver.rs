@@ -164,16 +164,16 @@ impl Device for MotorDriver {
             let k = offset as usize;
             self.regs[k] = r.apply_write(self.regs[k], value);
             let (mode, level) = decode(self.regs[k]);
-            self.channels[0].advance_to(now_t);
-            self.channels[1].advance_to(now_t);
+            let [l, r] = &mut self.channels;
+            MotorChannel::advance_pair_to(l, r, now_t);
             self.channels[k].set(mode, level, now_t);
         }
     }
 
     fn advance_to(&mut self, now_t: u64) {
-        for c in &mut self.channels {
-            c.advance_to(now_t);
-        }
+        // Both wheels interleaved (the same result as one after the other).
+        let [l, r] = &mut self.channels;
+        MotorChannel::advance_pair_to(l, r, now_t);
     }
 
     fn next_event_t(&self) -> Option<u64> {

@@ -135,20 +135,50 @@ impl MotorChannel {
     /// Integrates phase by phase towards `now_t`; with `whole_phases`, stops at the last
     /// phase boundary not after it.
     fn run_to(&mut self, now_t: u64, whole_phases: bool) {
-        while self.now_t < now_t {
-            if self.motor.at_rest() && matches!(self.mode, DriveMode::Coast | DriveMode::Brake) {
-                self.now_t = now_t; // nothing moves
+        while self.run_phase(now_t, whole_phases) {}
+    }
+
+    /// One step of [`MotorChannel::run_to`]: integrates the PWM phase under way (up to
+    /// `now_t`); false when there is nothing more to do before `now_t`.
+    #[inline(always)]
+    fn run_phase(&mut self, now_t: u64, whole_phases: bool) -> bool {
+        if self.now_t >= now_t {
+            return false;
+        }
+        if self.motor.at_rest() && matches!(self.mode, DriveMode::Coast | DriveMode::Brake) {
+            self.now_t = now_t; // nothing moves
+            return false;
+        }
+        let (on_phase, phase_end_t) = self.pwm.phase_at(self.now_t, self.level);
+        if whole_phases && phase_end_t > now_t {
+            return false;
+        }
+        let end_t = phase_end_t.min(now_t);
+        let state = self.bridge.apply(Self::gates(self.mode, on_phase));
+        let dt_s = (end_t - self.now_t) as f64 / crate::time::CLOCK_HZ as f64;
+        self.motor.step(state, self.supply_v, dt_s);
+        self.now_t = end_t;
+        true
+    }
+
+    /// [`MotorChannel::advance_to`] for two independent channels (a robot's two wheels):
+    /// their phases interleaved, one of each in turn, so the processor overlaps the two
+    /// motors' chains of divisions. Each channel does exactly what `advance_to` does (the
+    /// same steps in the same order, bit for bit): they share nothing.
+    pub fn advance_pair_to(a: &mut MotorChannel, b: &mut MotorChannel, now_t: u64) {
+        let now_t = now_t.min(crate::time::MAX_T);
+        let long = |c: &MotorChannel| now_t.saturating_sub(c.now_t) > LONG_JUMP_T;
+        if long(a) || long(b) {
+            a.advance_to(now_t);
+            b.advance_to(now_t);
+            return;
+        }
+        loop {
+            let more_a = a.run_phase(now_t, true);
+            let more_b = b.run_phase(now_t, true);
+            if !(more_a || more_b) {
                 break;
             }
-            let (on_phase, phase_end_t) = self.pwm.phase_at(self.now_t, self.level);
-            if whole_phases && phase_end_t > now_t {
-                break;
-            }
-            let end_t = phase_end_t.min(now_t);
-            let state = self.bridge.apply(Self::gates(self.mode, on_phase));
-            let dt_s = (end_t - self.now_t) as f64 / crate::time::CLOCK_HZ as f64;
-            self.motor.step(state, self.supply_v, dt_s);
-            self.now_t = end_t;
         }
     }
 
@@ -251,6 +281,48 @@ impl MotorChannel {
             level: s.level,
             supply_v: s.supply_v,
             now_t: s.now_t,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        /// Two channels advanced together end exactly where each advanced alone ends: the
+        /// same steps, bit for bit (states compared field by field, floats by ==, which for
+        /// these finite values means the same bits but for the sign of zero, checked too).
+        #[test]
+        fn advancing_a_pair_is_advancing_each(
+            ops in proptest::collection::vec(
+                (0u64..6_000, 0u8..4, 0u8..8, 0u8..4, 0u8..8, proptest::bool::weighted(0.05)),
+                1..60,
+            ),
+            seed: u64,
+        ) {
+            let modes = [DriveMode::Coast, DriveMode::Forward, DriveMode::Reverse, DriveMode::Brake];
+            let new = |k| MotorChannel::new(Pwm::DWARF, MotorParams::sample(seed, k), 6000.0);
+            let (mut a, mut b) = (new(0), new(1));
+            let (mut a2, mut b2) = (a.clone(), b.clone());
+            let mut t = 0u64;
+            for (dt, ma, la, mb, lb, long) in ops {
+                t += if long { LONG_JUMP_T + 3 * dt } else { dt };
+                MotorChannel::advance_pair_to(&mut a, &mut b, t);
+                a2.advance_to(t);
+                b2.advance_to(t);
+                for (x, y) in [(&a, &a2), (&b, &b2)] {
+                    proptest::prop_assert_eq!(x.state(), y.state());
+                    proptest::prop_assert_eq!(
+                        x.wheel_speed_mm_s().to_bits(),
+                        y.wheel_speed_mm_s().to_bits()
+                    );
+                    proptest::prop_assert_eq!(x.current_a().to_bits(), y.current_a().to_bits());
+                }
+                for (c, m, l) in [(&mut a, ma, la), (&mut b, mb, lb), (&mut a2, ma, la), (&mut b2, mb, lb)] {
+                    c.set(modes[m as usize], l, t);
+                }
+            }
         }
     }
 }

@@ -55,6 +55,12 @@ impl DwarfMotor {
         self.channel.advance_to(now_t);
     }
 
+    /// [`DwarfMotor::advance_to`] for a robot's two motors at once, their PWM phases
+    /// interleaved (see [`MotorChannel::advance_pair_to`]): the same result.
+    pub fn advance_pair_to(left: &mut DwarfMotor, right: &mut DwarfMotor, now_t: u64) {
+        MotorChannel::advance_pair_to(&mut left.channel, &mut right.channel, now_t);
+    }
+
     pub fn channel(&self) -> &MotorChannel {
         &self.channel
     }
