@@ -212,6 +212,94 @@ impl FrontEnd {
         hold_min: bool,
         noise: &mut Pcg32,
     ) -> Option<u32> {
+        match TickTables::of(self) {
+            Some(tables) => self.first_crossing_tabled(&tables, profile, hold_min, noise),
+            None => self.first_crossing_chained(profile, hold_min, noise),
+        }
+    }
+
+    /// [`FrontEnd::first_crossing`] with the threshold and the transmit ringing at each tick
+    /// read from `tables` (the values the chained loop computes, so the same crossing and
+    /// the same noise draws): a ping then costs an exponential only where an echo is near
+    /// the threshold.
+    fn first_crossing_tabled(
+        &self,
+        tables: &TickTables,
+        profile: &EchoProfile,
+        hold_min: bool,
+        noise: &mut Pcg32,
+    ) -> Option<u32> {
+        let tick_us = self.tick_t as f64 / crate::time::T_PER_US as f64;
+        let tb = self.burst_us();
+        let ring_end_us = tb + NEGLIGIBLE_TAUS * self.ring_tau_us;
+        let echo_len_us = tb + NEGLIGIBLE_TAUS * self.rise_us;
+        let mut arrivals: Vec<(f64, f64, PulseBound)> = profile
+            .echoes
+            .iter()
+            .map(|e| {
+                let te = 2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US;
+                (te, e.amplitude_mv, PulseBound::new(e.amplitude_mv))
+            })
+            .collect();
+        arrivals.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut first, mut last) = (0, 0);
+        let echo_q = PulseBound::per_tick(tick_us, self.rise_us);
+        let rise_gain = 1.0 - (-tb / self.rise_us).exp();
+        let margin = NOISE_SIGMAS * self.noise_rms_mv;
+        for (k, (&threshold_k, &ring_k)) in
+            (1..=self.timeout_ticks).zip(tables.threshold.iter().zip(&tables.ring))
+        {
+            let t_us = k as f64 * tick_us;
+            let threshold = if hold_min { self.vmin_mv } else { threshold_k };
+            while last < arrivals.len() && arrivals[last].0 <= t_us {
+                last += 1;
+            }
+            while first < last && t_us - arrivals[first].0 >= echo_len_us {
+                first += 1;
+            }
+            // The ringing's own value bounds it; the echoes' bounds as in the chained loop.
+            let ringing = t_us < ring_end_us;
+            let mut bound = 0.0;
+            if ringing {
+                bound += ring_k;
+            }
+            for a in &mut arrivals[first..last] {
+                bound += a.2.at(t_us - a.0 >= tb, echo_q);
+            }
+            if bound + margin <= threshold {
+                continue;
+            }
+            let mut e = 0.0;
+            if ringing {
+                e += ring_k;
+            }
+            for &(te, amp, _) in &arrivals[first..last] {
+                e += self.pulse_with(rise_gain, amp, t_us - te, self.rise_us);
+            }
+            let e = e.min(self.vsat_mv);
+            if e + margin <= threshold {
+                continue;
+            }
+            let n = if self.noise_rms_mv > 0.0 {
+                self.noise_rms_mv * rng::gaussian(noise)
+            } else {
+                0.0
+            };
+            if e + n > threshold {
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    /// [`FrontEnd::first_crossing`] computing everything as it goes (front ends the tables
+    /// do not take: not finite, or a window over [`TickTables::MAX_TICKS`]).
+    fn first_crossing_chained(
+        &self,
+        profile: &EchoProfile,
+        hold_min: bool,
+        noise: &mut Pcg32,
+    ) -> Option<u32> {
         let tick_us = self.tick_t as f64 / crate::time::T_PER_US as f64;
         let tb = self.burst_us();
         let ring_end_us = tb + NEGLIGIBLE_TAUS * self.ring_tau_us;
@@ -302,6 +390,81 @@ impl FrontEnd {
             * (self.tick_t as f64 / crate::time::T_PER_US as f64)
             * SPEED_OF_SOUND_MM_PER_US
             / 2.0
+    }
+}
+
+/// A front end's comparator inputs that are the same at every ping: per tick (index k - 1
+/// for tick k) the decaying threshold (the chained product `(V0 - Vmin) d^k` plus Vmin, as
+/// the loop forms it) and the transmit ringing's envelope (`pulse`, as the loop would call
+/// it; 0 past the ringing's end, where the loop leaves it out). Pure functions of the front
+/// end, kept per thread for the few front ends in use.
+#[derive(Debug)]
+struct TickTables {
+    threshold: Vec<f64>,
+    ring: Vec<f64>,
+}
+
+impl TickTables {
+    /// Longer windows are computed as they go (a learning robot's is 1,575 ticks).
+    const MAX_TICKS: u32 = 1 << 16;
+    /// Front ends kept per thread (a run has one or two).
+    const KEPT: usize = 4;
+
+    fn build(fe: &FrontEnd) -> TickTables {
+        let tick_us = fe.tick_t as f64 / crate::time::T_PER_US as f64;
+        let ring_end_us = fe.burst_us() + NEGLIGIBLE_TAUS * fe.ring_tau_us;
+        let decay = (-tick_us / fe.tau_us).exp();
+        let mut excess = fe.v0_mv - fe.vmin_mv;
+        let n = fe.timeout_ticks as usize;
+        let (mut threshold, mut ring) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for k in 1..=fe.timeout_ticks {
+            let t_us = k as f64 * tick_us;
+            excess *= decay;
+            threshold.push(fe.vmin_mv + excess);
+            ring.push(if t_us < ring_end_us {
+                fe.pulse(fe.crosstalk_mv, t_us, fe.ring_tau_us)
+            } else {
+                0.0
+            });
+        }
+        TickTables { threshold, ring }
+    }
+
+    /// The tables of `fe`, or `None` where the chained loop must run (a field not finite,
+    /// where a table's sums could order NaNs differently; a window too long to keep).
+    fn of(fe: &FrontEnd) -> Option<std::rc::Rc<TickTables>> {
+        use std::cell::RefCell;
+        use std::rc::Rc;
+        thread_local! {
+            static KEPT: RefCell<Vec<(FrontEnd, Rc<TickTables>)>> = const { RefCell::new(Vec::new()) };
+        }
+        let finite = [
+            fe.v0_mv,
+            fe.vmin_mv,
+            fe.tau_us,
+            fe.crosstalk_mv,
+            fe.ring_tau_us,
+            fe.rise_us,
+            fe.noise_rms_mv,
+            fe.vsat_mv,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !finite || fe.timeout_ticks > Self::MAX_TICKS {
+            return None;
+        }
+        KEPT.with(|kept| {
+            let mut kept = kept.borrow_mut();
+            if let Some((_, t)) = kept.iter().find(|(f, _)| f == fe) {
+                return Some(Rc::clone(t));
+            }
+            let t = Rc::new(TickTables::build(fe));
+            if kept.len() == Self::KEPT {
+                kept.remove(0);
+            }
+            kept.push((*fe, Rc::clone(&t)));
+            Some(t)
+        })
     }
 }
 
@@ -428,12 +591,14 @@ mod tests {
                 echoes: echoes.iter().map(|&(r, a)| Echo { range_mm: r, amplitude_mv: a }).collect(),
             };
             let (mut a, mut b) = (rng::stream(seed, 1), rng::stream(seed, 1));
-            proptest::prop_assert_eq!(
-                fe.first_crossing(&profile, hold_min, &mut a),
-                first_crossing_plain(&fe, &profile, hold_min, &mut b)
-            );
+            let mut c = rng::stream(seed, 1);
+            let plain = first_crossing_plain(&fe, &profile, hold_min, &mut b);
+            proptest::prop_assert_eq!(fe.first_crossing(&profile, hold_min, &mut a), plain);
+            proptest::prop_assert_eq!(fe.first_crossing_chained(&profile, hold_min, &mut c), plain);
             // The same draws were taken: the streams are at the same place.
-            proptest::prop_assert_eq!(rng::gaussian(&mut a).to_bits(), rng::gaussian(&mut b).to_bits());
+            let next = rng::gaussian(&mut b).to_bits();
+            proptest::prop_assert_eq!(rng::gaussian(&mut a).to_bits(), next);
+            proptest::prop_assert_eq!(rng::gaussian(&mut c).to_bits(), next);
         }
     }
 
