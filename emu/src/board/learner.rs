@@ -580,7 +580,8 @@ impl LearningRobot {
         if self.hw.int_level && self.cpu.regs.iff1 {
             return;
         }
-        let target = self.hw.next_event_t().unwrap_or(u64::MAX).min(until.0);
+        // The sync just set `int_valid_until` to the next device event (or u64::MAX).
+        let target = self.hw.int_valid_until.min(until.0);
         // Smallest s = now + 4k with s - 1 >= target.
         if target + 1 > now {
             let cycles = (target + 1 - now).div_ceil(4);
