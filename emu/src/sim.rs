@@ -8,8 +8,9 @@
 //!    pings of earlier quanta in it (cross-talk, [`crate::world::crosstalk`], which states the
 //!    lockstep's latency bound); when the quantum ends its pings reach the sets still
 //!    listening;
-//! 2. the infrared bits each transmitter keyed in the quantum go to every other robot's
-//!    receiver, each through its link's error process (the geometry's DPSK bit error
+//! 2. the infrared bits each transmitter keyed in the quantum go to every robot whose
+//!    receiver hears it (clear line of sight, carrier above the squelch:
+//!    [`crate::world::infrared`], "Range"), each through its link's error process (the geometry's DPSK bit error
 //!    probability and the link's bursty Gilbert-Elliott state). A quantum is shorter than half
 //!    a bit (3,333 T), so every bit reaches its receivers before its mid-bit sample: the
 //!    lockstep adds no delay to the link;
@@ -265,6 +266,23 @@ pub struct Sim {
     grid_live: bool,
     /// The wheel speeds' buffer, reused every quantum (not state: refilled each time).
     step_speeds: Vec<WheelSpeeds>,
+    /// Per transmitter, its links as (receiver, index in `links`), sorted: derived from
+    /// `links` (rebuilt when they change), never saved.
+    links_by_tx: Vec<Vec<(usize, usize)>>,
+    /// [`world::infrared::max_range_mm`] of the model it was computed for.
+    ir_range: Option<(IrParams, f64)>,
+}
+
+/// Per robot, the links it transmits on as (receiver, index in `links`), sorted.
+fn links_by_tx(links: &[Link], robots: usize) -> Vec<Vec<(usize, usize)>> {
+    let mut by_tx = vec![Vec::new(); robots];
+    for (li, l) in links.iter().enumerate() {
+        if let Some(v) = by_tx.get_mut(l.tx) {
+            v.push((l.rx, li));
+        }
+    }
+    by_tx.iter_mut().for_each(|v| v.sort_unstable());
+    by_tx
 }
 
 /// What a snapshot holds of a [`Sim`] (see [`Sim::from_saved`]).
@@ -295,6 +313,21 @@ pub fn derive_seed(seed: u64, stream: u64) -> u64 {
 /// Stream numbers of the simulation's own generators.
 const LINK_STREAM: u64 = 0x1000;
 const ROBOT_STREAM: u64 = 0x2000;
+/// Links past the first range: from 2^40 on, 2^20 receivers per transmitter.
+const LINK_STREAM_WIDE: u64 = 1 << 40;
+
+/// The stream of the link from robot `tx` to robot `rx`: `LINK_STREAM + 256 tx + rx` while
+/// that stays below [`ROBOT_STREAM`] (up to 16 transmitters: every scenario the builder
+/// takes, so their streams are as they always were), past it a range of its own, so no two
+/// links and no link and robot share a stream in a crowd of any size.
+fn link_stream(tx: usize, rx: usize) -> u64 {
+    let (tx, rx) = (tx as u64, rx as u64);
+    if tx < 16 && rx < 256 {
+        LINK_STREAM + tx * 256 + rx
+    } else {
+        LINK_STREAM_WIDE + (tx << 20) + rx
+    }
+}
 
 fn load_image(
     spec_rom: &RomSource,
@@ -404,7 +437,7 @@ impl Sim {
         for &tx in &learners {
             for &rx in &learners {
                 if tx != rx {
-                    let stream = LINK_STREAM + (tx as u64) * 256 + rx as u64;
+                    let stream = link_stream(tx, rx);
                     let mut rng = Pcg32::new(derive_seed(scenario.seed, stream), stream);
                     // The scenario's loss process ([infrared], default: 10% of packets).
                     let mut loss = scenario.ir_loss;
@@ -441,6 +474,8 @@ impl Sim {
             all_pairs: false,
             grid_live: false,
             step_speeds: Vec::new(),
+            links_by_tx: Vec::new(),
+            ir_range: None,
         })
     }
 
@@ -467,6 +502,8 @@ impl Sim {
             all_pairs: false,
             grid_live: false,
             step_speeds: Vec::new(),
+            links_by_tx: Vec::new(),
+            ir_range: None,
         }
     }
 
@@ -699,7 +736,30 @@ impl Sim {
         }
     }
 
+    /// Phase 2: each transmitter's bits of the quantum go to the receivers that hear it
+    /// (clear line of sight, carrier above the squelch: [`world::infrared`]), each through its
+    /// link's error process. Receivers beyond [`world::infrared::max_range_mm`] are not
+    /// looked at (found through the sensors' grid); the all-pairs path tries every link of
+    /// the transmitter. Both visit the heard links in ascending receiver order, so the
+    /// results are the same (tested). A link not heard is not touched: its loss chain and
+    /// stream wait, and catch up in one jump when it is heard again.
     fn exchange_ir(&mut self, end: Tstates) {
+        if self.links_by_tx.len() != self.robots.len()
+            || self.links_by_tx.iter().map(Vec::len).sum::<usize>() != self.links.len()
+        {
+            self.links_by_tx = links_by_tx(&self.links, self.robots.len());
+        }
+        // The range bound costs some 10^4 pows: computed again only when the model changes.
+        let max_range_mm = match self.ir_range {
+            Some((p, r)) if p == self.ir_params => r,
+            _ => {
+                let r = world::infrared::max_range_mm(&self.ir_params);
+                self.ir_range = Some((self.ir_params, r));
+                r
+            }
+        };
+        let mut near = Vec::new();
+        let mut heard = Vec::new();
         for tx in 0..self.robots.len() {
             let bits = self.robots[tx].machine.take_ir_bits(end);
             if bits.is_empty() {
@@ -708,14 +768,34 @@ impl Sim {
             let log = &mut self.robots[tx].ir_tx_log;
             let room = IR_LOG_BITS.saturating_sub(log.len());
             log.extend(bits.iter().take(room));
-            for li in 0..self.links.len() {
-                if self.links[li].tx != tx {
-                    continue;
-                }
+            let grid = self.grid_live.then_some(&self.sensor_grid);
+            let from = &self.links_by_tx[tx];
+            heard.clear();
+            let mut offer = |li: usize| {
                 let rx = self.links[li].rx;
-                let grid = self.grid_live.then_some(&self.sensor_grid);
-                let p_channel =
-                    self.world.ir_link_in(tx, rx, &self.ir_params, grid).bit_error_probability;
+                let (a, b) = (&self.world.robots[tx].pose, &self.world.robots[rx].pose);
+                // The free-space budget first: the line of sight only where it could matter.
+                let free = world::infrared::link(a, b, &self.ir_params, true);
+                if free.heard && self.world.ir_line_of_sight_in(tx, rx, &self.ir_params, grid) {
+                    heard.push((li, free.bit_error_probability));
+                }
+            };
+            match grid {
+                Some(g) if max_range_mm.is_finite() => {
+                    // A robot's pose lies inside its footprint's bounding circle.
+                    let r = max_range_mm + 2.0 * g.max_radius_mm();
+                    g.near(self.world.robots[tx].pose.position(), r, &mut near);
+                    for &rx in &near {
+                        let at = from.partition_point(|&(r, _)| r < rx);
+                        for &(_, li) in from[at..].iter().take_while(|&&(r, _)| r == rx) {
+                            offer(li);
+                        }
+                    }
+                }
+                _ => from.iter().for_each(|&(_, li)| offer(li)),
+            }
+            for &(li, p_channel) in &heard {
+                let rx = self.links[li].rx;
                 let link = &mut self.links[li];
                 let mut delivered = bits.clone();
                 for b in &mut delivered {

@@ -36,9 +36,10 @@ pub struct BenchArgs {
     /// ratio is what `robo80 run --threads 2` gains or loses on this machine).
     #[arg(long)]
     pub threads: bool,
-    /// Instead: 10, 100 and 1,000 Seven Dwarfs in one 20 m arena, through the robot grid and
-    /// the all-pairs reference, SECONDS of robot time each (default 1): the world's scaling.
-    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "1", value_parser = super::args::bench_seconds)]
+    /// Instead: 10, 100 and 1,000 Seven Dwarfs, then learning robots, one per 4 m^2 in a box
+    /// growing with them, through the robot grid and the all-pairs reference, SECONDS of robot
+    /// time each (default 0.5): the world's scaling.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "0.5", value_parser = super::args::bench_seconds)]
     pub world: Option<f64>,
 }
 

@@ -23,6 +23,25 @@
 //!   error rate of 1e-5); this gives 23.1 pA/sqrt(Hz) (receiver front end, FM demodulator and
 //!   ambient light lumped together).
 //! - `Eb/N0 = (i^2 / 2) / (N0 Rb)`, `Rb` = 1200 bit/s; DPSK: `Pe = 0.5 exp(-Eb/N0)`.
+//!
+//! Range: the receiver's carrier detect (squelch). The FM/DPSK receiver IC of the period
+//! (SA604A-class IF with an RSSI output, or an MC3361 with its squelch comparator) gates its
+//! data output with a comparator on the carrier level: below it the slicer holds the line at
+//! mark, so the UART sees no edges at all (and the modem's CARRIER bit stays clear), instead
+//! of demodulated noise. A designer sets that threshold at the receiver's sensitivity, the
+//! level quoted for a data receiver at a bit error rate of 1e-3 (as 1990s data receivers are
+//! specified, e.g. RFM's TR1000): a weaker carrier gives mostly garbage (a 230-bit packet
+//! fails more than 21% of the time from the geometry alone), and a squelch open on noise
+//! would feed the UART false start bits. So a receiver hears a transmitter exactly when the
+//! line of sight is clear and `Eb/N0 >= ln(0.5 / 1e-3) = 6.2146` ([`SQUELCH_EB_N0`]), i.e. a
+//! photocurrent of at least `23.1 pA/sqrt(Hz) * sqrt(2 * 1200 * 6.2146) = 2.821 nA`
+//! ([`squelch_signal_a`]): 0.627 mW/m^2 on one photodiode's axis, the order of an integrated
+//! 950 nm receiver of 1997 (Temic/Vishay TSOP17xx: minimum irradiance 0.35 to 0.5 mW/m^2).
+//! Face to face (one photodiode on the line) that is `5 m * (10.850 / 6.2146)^(1/4)` = 5.75 m;
+//! with the receiver turned 45 degrees (two photodiodes at cos 45) 2^(1/4) further, 6.83 m;
+//! never beyond [`max_range_mm`]. Below the threshold nothing arrives: the link costs
+//! nothing and its loss process is left alone (it catches up when the link is heard again,
+//! [`super::GilbertElliott::skip`]). A blocked line of sight is silence too.
 
 use glam::DVec3;
 
@@ -77,6 +96,66 @@ pub struct IrLink {
     pub eb_n0: f64,
     /// Per-bit error probability of the DPSK demodulator (0.5 when blocked).
     pub bit_error_probability: f64,
+    /// The receiver's carrier detect opens: the line of sight is clear and the carrier is at
+    /// or above the squelch ([`SQUELCH_EB_N0`]). When false the receiver hears nothing.
+    pub heard: bool,
+}
+
+/// The bit error rate at which the receiver's squelch opens (its sensitivity, see the
+/// module's "Range").
+pub const SQUELCH_BIT_ERROR_PROBABILITY: f64 = 1e-3;
+
+/// `Eb/N0` at which the squelch opens: `ln(0.5 / 1e-3)` = 6.2146 (DPSK, `Pe = 0.5 e^-x`).
+pub const SQUELCH_EB_N0: f64 = 6.214_608_098_422_191;
+
+/// The photocurrent amplitude (A) at which the squelch opens: `Eb/N0 = SQUELCH_EB_N0`.
+pub fn squelch_signal_a(p: &IrParams) -> f64 {
+    p.noise_a_rt_hz * (2.0 * p.bit_rate_hz * SQUELCH_EB_N0).sqrt()
+}
+
+/// An upper bound of [`ring_response`] over every direction: the largest of 1,024 samples
+/// over one period of the ring (`2 pi / count`), plus the most the sum can change between
+/// samples (each `cos^m` term's slope is at most `m` for `m >= 1`, and at most `count`
+/// terms; for `m < 1` each term is just bounded by 1).
+fn ring_response_bound(count: usize, m: f64) -> f64 {
+    if count == 0 {
+        return 0.0;
+    }
+    if m.is_nan() || m < 1.0 {
+        return count as f64;
+    }
+    const SAMPLES: usize = 1024;
+    let period = std::f64::consts::TAU / count as f64;
+    let step = period / SAMPLES as f64;
+    let max = (0..=SAMPLES)
+        .map(|k| {
+            let a = k as f64 * step;
+            ring_response(0.0, count, m, DVec3::new(a.cos(), a.sin(), 0.0))
+        })
+        .fold(0.0, f64::max);
+    max + count as f64 * m * step / 2.0
+}
+
+/// A horizontal distance (mm) beyond which no receiver hears any transmitter, whatever
+/// their headings: the squelch's photocurrent reached with both rings at their bounds
+/// ([`ring_response_bound`]), the distance no shorter than its horizontal part. About 6.9 m
+/// with the defaults. Infinite when the parameters give no bound (no noise, say).
+pub fn max_range_mm(p: &IrParams) -> f64 {
+    let i_led = p.led_intensity_w_sr
+        * ring_response_bound(p.led_count, lambertian_order(p.led_half_power_full_angle_deg));
+    let area_m2 = p.photodiode_area_mm2
+        * 1e-6
+        * ring_response_bound(
+            p.photodiode_count,
+            lambertian_order(p.photodiode_half_power_full_angle_deg),
+        );
+    let d_m = (p.responsivity_a_w * area_m2 * i_led / squelch_signal_a(p)).sqrt();
+    let d_mm = d_m * 1000.0;
+    if d_mm.is_finite() {
+        d_mm
+    } else {
+        f64::INFINITY
+    }
 }
 
 impl IrLink {
@@ -126,6 +205,7 @@ pub fn link(tx: &Pose, rx: &Pose, p: &IrParams, clear: bool) -> IrLink {
             signal_a: 0.0,
             eb_n0: 0.0,
             bit_error_probability: 0.5,
+            heard: false,
         };
     }
     let dir = d / distance_mm;
@@ -145,6 +225,7 @@ pub fn link(tx: &Pose, rx: &Pose, p: &IrParams, clear: bool) -> IrLink {
         signal_a,
         eb_n0,
         bit_error_probability: dpsk_bit_error_probability(eb_n0),
+        heard: eb_n0 >= SQUELCH_EB_N0,
     }
 }
 
