@@ -800,7 +800,7 @@ impl Sim {
                 let mut delivered = bits.clone();
                 for b in &mut delivered {
                     // The chain runs once per bit period, sent or not.
-                    let period = b.t * 3 / robo80_peripherals::ir::BIT_THIRDS;
+                    let period = b.t.0 * 3 / robo80_peripherals::ir::BIT_THIRDS;
                     if let Some(last) = link.period {
                         link.loss.skip(period.saturating_sub(last + 1), &mut link.rng);
                     }

@@ -14,6 +14,7 @@
 //! ```
 
 use crate::sim::ECHO_MV_PER_UNIT;
+use crate::time::Tstates;
 use crate::world::{Arena, ArenaShape, Chassis, Material, Pose, SonarParams, Transducer, World};
 use glam::DVec2;
 use robo80_peripherals::dwarf::DWARF_FRONT_END;
@@ -99,7 +100,7 @@ impl Probe {
         seed: u64,
     ) -> Vec<Vec<Option<f64>>> {
         let mut sonar = Sonar::new(self.front_end, seed);
-        let mut t = 0u64;
+        let mut t = Tstates::ZERO;
         (0..self.transducers.len())
             .map(|k| {
                 // The controller has three sets; a Dwarf's pairs use the first two.

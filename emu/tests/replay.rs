@@ -112,7 +112,7 @@ fn sonar_readings_and_motor_states_equal_what_the_cpu_did() {
             let want = log
                 .pings
                 .iter()
-                .filter(|(_, p)| p.set == *set && p.done_t <= frame.t)
+                .filter(|(_, p)| p.set == *set && p.done_t.0 <= frame.t)
                 .max_by_key(|(_, p)| p.start_t)
                 .map_or(Latch::None, |(_, p)| {
                     if p.timed_out {

@@ -120,7 +120,7 @@ fn halted_robot_facing_a_wall() -> Sim {
 
 /// Sets both motors' MODE/SPEED register at the simulation's time.
 fn drive(sim: &mut Sim, value: u8) {
-    let t = sim.now.0;
+    let t = sim.now;
     let Machine::Learning(r) = &mut sim.robots[0].machine else { unreachable!() };
     r.hw.motors.write(MotorDriver::LEFT, value, t);
     r.hw.motors.write(MotorDriver::RIGHT, value, t);
@@ -175,9 +175,9 @@ fn pushing_a_wall_at_full_power_the_tyres_slip_at_low_power_the_wheels_stall() {
         let p = *ch.params();
         assert!(ch.wheel_speed_mm_s().abs() < 1.0, "{}", ch.wheel_speed_mm_s());
         let period = ch.pwm().period_t();
-        let t0 = sim.now.0 - sim.now.0 % period;
+        let t0 = sim.now - sim.now % period;
         let mean: f64 =
-            (0..period).map(|dt| ch.probe_at(t0 + dt).current_a()).sum::<f64>() / period as f64;
+            (0..period.0).map(|dt| ch.probe_at(t0 + dt).current_a()).sum::<f64>() / period.0 as f64;
         let stall = 2.0 / 15.0 * 6.0 / p.r_ohm;
         assert!((mean - stall).abs() < 0.03 * stall, "{mean} A vs {stall} A");
     }

@@ -5,6 +5,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use robo80_peripherals::ir::IrModem;
 use robo80_peripherals::motor::{MotorDriver, MotorParams};
 use robo80_peripherals::sonar::{EchoProfile, FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::time::Tstates;
 use robo80_peripherals::Device;
 
 fn sonar_ping(c: &mut Criterion) {
@@ -13,10 +14,10 @@ fn sonar_ping(c: &mut Criterion) {
     let mut t = 0;
     c.bench_function("sonar ping, wall at 999 mm", |b| {
         b.iter(|| {
-            s.write(Sonar::CTRL, 0x04, t);
-            t = s.next_event_t().unwrap();
-            s.advance_to(t);
-            black_box(s.read(Sonar::RANGE_LO, t));
+            s.write(Sonar::CTRL, 0x04, Tstates(t));
+            t = s.next_event_t().unwrap().0;
+            s.advance_to(Tstates(t));
+            black_box(s.read(Sonar::RANGE_LO, Tstates(t)));
         })
     });
 }
@@ -40,14 +41,14 @@ fn dwarf_latch(c: &mut Criterion) {
 
 fn motor_second(c: &mut Criterion) {
     let mut d = MotorDriver::new(MotorParams::NOMINAL, MotorParams::NOMINAL);
-    d.write(MotorDriver::LEFT, 0x40 | 7, 0);
-    d.write(MotorDriver::RIGHT, 0x80 | 11, 0);
+    d.write(MotorDriver::LEFT, 0x40 | 7, Tstates(0));
+    d.write(MotorDriver::RIGHT, 0x80 | 11, Tstates(0));
     let mut t = 0;
     c.bench_function("motor driver, 1 s simulated in 1 ms steps", |b| {
         b.iter(|| {
             for _ in 0..1000 {
                 t += 8_000;
-                d.advance_to(t);
+                d.advance_to(Tstates(t));
             }
             black_box(d.wheel_speeds_mm_s());
         })
@@ -60,12 +61,12 @@ fn uart_byte(c: &mut Criterion) {
     let mut t = 0;
     c.bench_function("IR modem, one byte tx -> rx", |b| {
         b.iter(|| {
-            a.write(IrModem::DATA, 0x5A, t);
+            a.write(IrModem::DATA, 0x5A, Tstates(t));
             r.receive_bits(&a.take_tx_bits());
             t += 70_000;
-            r.advance_to(t);
-            a.advance_to(t);
-            black_box(r.read(IrModem::DATA, t));
+            r.advance_to(Tstates(t));
+            a.advance_to(Tstates(t));
+            black_box(r.read(IrModem::DATA, Tstates(t)));
         })
     });
 }

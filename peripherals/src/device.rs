@@ -1,6 +1,7 @@
 //! The contract every port-mapped device keeps with the board.
 
 use crate::regs::RegisterBlock;
+use crate::time::Tstates;
 
 /// A port-mapped device advanced lazily in T-states.
 ///
@@ -15,15 +16,15 @@ pub trait Device {
     /// The device's register table (offsets relative to its base port).
     fn registers(&self) -> &'static RegisterBlock;
     /// An `IN` from `offset` at T-state `now_t`.
-    fn read(&mut self, offset: u8, now_t: u64) -> u8;
+    fn read(&mut self, offset: u8, now_t: Tstates) -> u8;
     /// An `OUT` of `value` to `offset` at T-state `now_t`.
-    fn write(&mut self, offset: u8, value: u8, now_t: u64);
+    fn write(&mut self, offset: u8, value: u8, now_t: Tstates);
     /// Catch up to `now_t`.
-    fn advance_to(&mut self, now_t: u64);
+    fn advance_to(&mut self, now_t: Tstates);
     /// The next T-state at which the device changes something the CPU can see (an interrupt
     /// line, a status bit), or `None` if nothing is scheduled. A CPU in HALT may skip to the
     /// minimum of these over all devices.
-    fn next_event_t(&self) -> Option<u64>;
+    fn next_event_t(&self) -> Option<Tstates>;
     /// The interrupt request line (level, active high), as of the device's current time.
     fn irq(&self) -> bool;
     /// Request line `line` of a device with several (the timer: one per channel, as the CTC

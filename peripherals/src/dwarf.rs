@@ -29,10 +29,11 @@ use crate::error::PeripheralError;
 use crate::regs::RegisterBlock;
 use crate::rng;
 use crate::sonar::{EchoProfile, FrontEnd};
+use crate::time::Tstates;
 use rand_pcg::Pcg32;
 
 /// One Dwarf cycle: 8 MHz / 40 Hz.
-pub const CYCLE_T: u64 = 200_000;
+pub const CYCLE_T: Tstates = Tstates(200_000);
 
 /// The Dwarf's sonar front end: a 4-cycle (100 us) burst so a 15 mm echo (87.5 us round trip)
 /// is caught during the transmit, a 760-tick (3.04 ms) window covering 500 mm (2.915 ms).
@@ -53,7 +54,8 @@ pub const DWARF_FRONT_END: FrontEnd = FrontEnd {
 };
 
 /// T-state offset of the latch within a cycle: 760 x 32 = 24,320 T.
-pub const LATCH_OFFSET_T: u64 = DWARF_FRONT_END.timeout_ticks as u64 * DWARF_FRONT_END.tick_t;
+pub const LATCH_OFFSET_T: Tstates =
+    Tstates(DWARF_FRONT_END.timeout_ticks as u64 * DWARF_FRONT_END.tick_t);
 
 /// The 3-bit range code for the nearest echo (`None` = nothing in range).
 pub fn range_code(range_mm: Option<f64>) -> u8 {
@@ -176,7 +178,7 @@ pub struct DwarfSonar {
     cycle: u64,
     nibble: u8,
     ranges_mm: [Option<f64>; 2],
-    now_t: u64,
+    now_t: Tstates,
 }
 
 impl DwarfSonar {
@@ -189,7 +191,7 @@ impl DwarfSonar {
             cycle: 0,
             nibble: 0b0111,
             ranges_mm: [None, None],
-            now_t: 0,
+            now_t: Tstates::ZERO,
         }
     }
 
@@ -217,17 +219,17 @@ impl DwarfSonar {
     }
 
     /// Latch T-state of cycle `c`.
-    pub fn latch_t(c: u64) -> u64 {
-        c.saturating_mul(CYCLE_T).saturating_add(LATCH_OFFSET_T)
+    pub fn latch_t(c: u64) -> Tstates {
+        CYCLE_T.saturating_mul(c).saturating_add(LATCH_OFFSET_T)
     }
 
     /// T-state of the next latch.
-    pub fn next_event_t(&self) -> Option<u64> {
+    pub fn next_event_t(&self) -> Option<Tstates> {
         Some(Self::latch_t(self.cycle))
     }
 
     /// Catch up to `now_t`; returns true when the nibble was latched at least once.
-    pub fn advance_to(&mut self, now_t: u64) -> bool {
+    pub fn advance_to(&mut self, now_t: Tstates) -> bool {
         self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         let mut latched = false;
         // a long jump measures only the last cycle (the profiles did not change in between)
@@ -260,7 +262,7 @@ impl DwarfSonar {
             cycle: self.cycle,
             nibble: self.nibble,
             ranges_mm: self.ranges_mm,
-            now_t: self.now_t,
+            now_t: self.now_t.0,
         }
     }
 
@@ -272,7 +274,7 @@ impl DwarfSonar {
             cycle: s.cycle,
             nibble: s.nibble,
             ranges_mm: s.ranges_mm,
-            now_t: s.now_t,
+            now_t: Tstates(s.now_t),
         }
     }
 }
@@ -330,23 +332,23 @@ mod tests {
     #[test]
     fn sonar_pairs_latch_40_times_a_second_and_cover_15_to_500_mm() {
         let mut s = DwarfSonar::new(3);
-        assert_eq!(s.next_event_t(), Some(24_320)); // 760 x 32
-                                                    // 15 mm on the left: echo at 2*15/0.343 = 87.5 us, during the 100 us burst; the
-                                                    // threshold is 20 + 1980 e^(-87.5/200) = 1298 mV, the echo 1000*100/15 = 6667 mV.
+        assert_eq!(s.next_event_t(), Some(Tstates(24_320))); // 760 x 32
+                                                             // 15 mm on the left: echo at 2*15/0.343 = 87.5 us, during the 100 us burst; the
+                                                             // threshold is 20 + 1980 e^(-87.5/200) = 1298 mV, the echo 1000*100/15 = 6667 mV.
         s.set_echo_profile(0, EchoProfile::wall(15.0)).unwrap();
         s.set_echo_profile(1, EchoProfile::wall(500.0)).unwrap();
-        assert!(s.advance_to(24_320));
+        assert!(s.advance_to(Tstates(24_320)));
         let [l, r] = s.ranges_mm();
         assert!((l.unwrap() - 15.0).abs() < 5.0, "{l:?}");
         assert!((r.unwrap() - 500.0).abs() < 5.0, "{r:?}");
         assert_eq!(s.nibble(), 0b0000);
         // one second later: 40 more latches
         let before = s.cycle;
-        s.advance_to(24_320 + 8_000_000);
+        s.advance_to(Tstates(24_320 + 8_000_000));
         assert_eq!(s.cycle - before, 40);
         s.set_echo_profile(0, EchoProfile::wall(600.0)).unwrap();
         s.set_echo_profile(1, EchoProfile::none()).unwrap();
-        s.advance_to(24_320 + 8_000_000 + CYCLE_T);
+        s.advance_to(Tstates(24_320 + 8_000_000) + CYCLE_T);
         assert_eq!(s.nibble(), 0b0111, "600 mm is beyond the window: nothing in range");
     }
 }

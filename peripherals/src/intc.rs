@@ -18,6 +18,7 @@
 //! idle data bus.
 
 use crate::regs::RegisterBlock;
+use crate::time::Tstates;
 
 /// The most sources the chain takes (a vector holds the index in bits 3..1).
 pub const MAX_SOURCES: usize = 8;
@@ -169,7 +170,7 @@ impl InterruptController {
     }
 
     /// Port read.
-    pub fn read(&mut self, offset: u8, _now_t: u64) -> u8 {
+    pub fn read(&mut self, offset: u8, _now_t: Tstates) -> u8 {
         match offset {
             offset::VECTOR => self.vector_reg,
             offset::ENABLE => self.enable,
@@ -180,7 +181,7 @@ impl InterruptController {
     }
 
     /// Port write.
-    pub fn write(&mut self, offset: u8, value: u8, _now_t: u64) {
+    pub fn write(&mut self, offset: u8, value: u8, _now_t: Tstates) {
         match offset {
             offset::VECTOR => self.vector_reg = vector::REG.apply_write(self.vector_reg, value),
             offset::ENABLE => {
@@ -195,14 +196,14 @@ impl crate::device::Device for InterruptController {
     fn registers(&self) -> &'static RegisterBlock {
         &REGISTERS
     }
-    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+    fn read(&mut self, offset: u8, now_t: Tstates) -> u8 {
         InterruptController::read(self, offset, now_t)
     }
-    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+    fn write(&mut self, offset: u8, value: u8, now_t: Tstates) {
         InterruptController::write(self, offset, value, now_t)
     }
-    fn advance_to(&mut self, _now_t: u64) {}
-    fn next_event_t(&self) -> Option<u64> {
+    fn advance_to(&mut self, _now_t: Tstates) {}
+    fn next_event_t(&self) -> Option<Tstates> {
         None
     }
     /// The /INT line.
@@ -247,8 +248,8 @@ mod tests {
 
     fn chain() -> InterruptController {
         let mut c = InterruptController::new(4);
-        c.write(offset::VECTOR, 0xA0, 0);
-        c.write(offset::ENABLE, 0x0F, 0);
+        c.write(offset::VECTOR, 0xA0, Tstates(0));
+        c.write(offset::ENABLE, 0x0F, Tstates(0));
         c
     }
 
@@ -286,7 +287,7 @@ mod tests {
     #[test]
     fn disabled_and_absent_sources_never_interrupt() {
         let mut c = chain();
-        c.write(offset::ENABLE, 0b1110, 0);
+        c.write(offset::ENABLE, 0b1110, Tstates(0));
         c.set_request(0, true);
         c.set_request(7, true); // outside a 4-source chain
         assert!(!c.int_line());
@@ -299,9 +300,9 @@ mod tests {
     fn registers_read_back() {
         let mut c = chain();
         c.set_request(3, true);
-        assert_eq!(c.read(offset::PENDING, 0), 0b1000);
-        c.write(offset::VECTOR, 0x5F, 0); // SRC bits are read-only: 0x5F & 0xF0 = 0x50
-        assert_eq!(c.read(offset::VECTOR, 0), 0x50);
-        assert_eq!(c.read(9, 0), 0xFF);
+        assert_eq!(c.read(offset::PENDING, Tstates(0)), 0b1000);
+        c.write(offset::VECTOR, 0x5F, Tstates(0)); // SRC bits are read-only: 0x5F & 0xF0 = 0x50
+        assert_eq!(c.read(offset::VECTOR, Tstates(0)), 0x50);
+        assert_eq!(c.read(9, Tstates(0)), 0xFF);
     }
 }

@@ -2,7 +2,7 @@
 //! firmware engineer sees them (port registers, bits, interrupt lines, timing in T-states) and
 //! driven by plain physical data on the other side.
 //!
-//! The crate knows no CPU and no world. Every device:
+//! The crate knows no CPU behaviour and no world. Every device:
 //! - declares its port registers as data ([`regs::RegisterBlock`]), printed into
 //!   `docs/hardware.md` by [`docs`];
 //! - is advanced lazily: [`Device::advance_to`] catches it up to a T-state, and
@@ -11,14 +11,24 @@
 //! - raises a level interrupt line ([`Device::irq`]) that the board feeds into the
 //!   [`intc::InterruptController`].
 //!
-//! Time is plain `u64` T-states of the 8 MHz clock (1 T = 125 ns), see [`time`]. Randomness
-//! comes only from seeded generators, one stream per source, see [`rng`].
+//! Time is [`time::Tstates`], T-states of the 8 MHz clock (1 T = 125 ns), see [`time`]: every
+//! T-state the API takes or returns (`now_t`, `next_event_t`, a ping's `done_t`, a bit's `t`)
+//! is one. The type is the core's (`robo80_z80::Tstates`, re-exported as
+//! [`time::Tstates`]): the bus stamps each cycle with it and the board hands that stamp to the
+//! device unchanged, so CPU and devices share one clock type and nothing converts between
+//! them. The crate depends on `robo80-z80` for this type only; that crate has no dependency
+//! of its own (serde behind its feature, on here because the devices' state types derive
+//! serde), so the devices pull in nothing else. A third crate holding only the clock would
+//! have made the core depend on something for its own `Tstates`. Inside a device, sub-T-state
+//! fractions (the UART's thirds) and counts stay plain `u64`. The saved state
+//! ([`state`]) keeps plain `u64` fields: the snapshot file does not change with the type.
+//! Randomness comes only from seeded generators, one stream per source, see [`rng`].
 //!
 //! ```
-//! use robo80_peripherals::{Device, sonar::{Sonar, SonarSet, EchoProfile, Echo}};
+//! use robo80_peripherals::{Device, sonar::{Sonar, SonarSet, EchoProfile, Echo}, time::Tstates};
 //! let mut sonar = Sonar::new(Default::default(), 42);
 //! sonar.set_echo_profile(SonarSet::Forward, EchoProfile::wall(500.0));
-//! sonar.write(Sonar::CTRL, 0x04 | SonarSet::Forward as u8, 0); // START on set 0
+//! sonar.write(Sonar::CTRL, 0x04 | SonarSet::Forward as u8, Tstates::ZERO); // START on set 0
 //! let done_t = sonar.next_event_t().unwrap();
 //! sonar.advance_to(done_t);
 //! let count = u16::from_le_bytes([sonar.read(Sonar::RANGE_LO, done_t), sonar.read(Sonar::RANGE_HI, done_t)]);

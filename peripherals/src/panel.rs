@@ -4,6 +4,7 @@
 
 use crate::device::Device;
 use crate::regs::RegisterBlock;
+use crate::time::Tstates;
 
 /// `SWITCHES` (+0): the mode-select switches.
 pub mod switches {
@@ -57,20 +58,20 @@ impl Device for Panel {
     fn registers(&self) -> &'static RegisterBlock {
         &REGISTERS
     }
-    fn read(&mut self, offset: u8, _now_t: u64) -> u8 {
+    fn read(&mut self, offset: u8, _now_t: Tstates) -> u8 {
         match offset {
             Self::SWITCHES => self.switches,
             Self::LEDS => self.leds,
             _ => 0xFF,
         }
     }
-    fn write(&mut self, offset: u8, value: u8, _now_t: u64) {
+    fn write(&mut self, offset: u8, value: u8, _now_t: Tstates) {
         if offset == Self::LEDS {
             self.leds = leds::REG.apply_write(self.leds, value);
         }
     }
-    fn advance_to(&mut self, _now_t: u64) {}
-    fn next_event_t(&self) -> Option<u64> {
+    fn advance_to(&mut self, _now_t: Tstates) {}
+    fn next_event_t(&self) -> Option<Tstates> {
         None
     }
     fn irq(&self) -> bool {
@@ -97,11 +98,11 @@ mod tests {
     #[test]
     fn switches_in_leds_out() {
         let mut p = Panel::new(0xFA);
-        assert_eq!(p.read(Panel::SWITCHES, 0), 0x0A);
-        p.write(Panel::SWITCHES, 0xFF, 0); // read-only
-        assert_eq!(p.read(Panel::SWITCHES, 0), 0x0A);
-        p.write(Panel::LEDS, 0xF5, 0);
+        assert_eq!(p.read(Panel::SWITCHES, Tstates(0)), 0x0A);
+        p.write(Panel::SWITCHES, 0xFF, Tstates(0)); // read-only
+        assert_eq!(p.read(Panel::SWITCHES, Tstates(0)), 0x0A);
+        p.write(Panel::LEDS, 0xF5, Tstates(0));
         assert_eq!(p.leds(), 0x05);
-        assert_eq!(p.read(7, 0), 0xFF);
+        assert_eq!(p.read(7, Tstates(0)), 0xFF);
     }
 }

@@ -19,6 +19,7 @@
 
 use crate::device::Device;
 use crate::regs::{Register, RegisterBlock};
+use crate::time::Tstates;
 
 /// Number of channels.
 pub const CHANNELS: usize = 4;
@@ -127,7 +128,7 @@ struct Channel {
     tc: u8,
     running: bool,
     /// Timer mode: T-state of the next zero count.
-    next_zc_t: u64,
+    next_zc_t: Tstates,
     /// Counter mode: input pulses left until zero (1..=256).
     count: u32,
     zc_flag: bool,
@@ -149,8 +150,8 @@ impl Channel {
             16
         }
     }
-    fn period_t(&self) -> u64 {
-        self.prescale() * self.tc_value()
+    fn period_t(&self) -> Tstates {
+        Tstates(self.prescale() * self.tc_value())
     }
     fn counter_mode(&self) -> bool {
         ctrl::COUNTER.get(self.ctrl) == 1
@@ -161,7 +162,7 @@ impl Channel {
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Timer {
     ch: [Channel; CHANNELS],
-    now_t: u64,
+    now_t: Tstates,
 }
 
 impl Timer {
@@ -205,7 +206,7 @@ impl Timer {
     }
 
     /// T-state of the `n`-th (n >= 1) future zero count of `ch`, if it is determined.
-    fn nth_zc_t(&self, ch: usize, n: u64) -> Option<u64> {
+    fn nth_zc_t(&self, ch: usize, n: u64) -> Option<Tstates> {
         let c = self.ch.get(ch)?;
         if !c.running || n == 0 {
             return None;
@@ -217,11 +218,11 @@ impl Timer {
             let pulses = c.count as u64 + (n - 1) * c.tc_value();
             self.nth_zc_t(ch - 1, pulses)
         } else {
-            Some(c.next_zc_t.saturating_add((n - 1).saturating_mul(c.period_t())))
+            Some(c.next_zc_t.saturating_add(c.period_t().saturating_mul(n - 1)))
         }
     }
 
-    fn start(&mut self, ch: usize, now_t: u64) {
+    fn start(&mut self, ch: usize, now_t: Tstates) {
         let c = &mut self.ch[ch];
         c.running = true;
         c.count = c.tc_value() as u32;
@@ -234,7 +235,7 @@ impl Device for Timer {
         &REGISTERS
     }
 
-    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+    fn read(&mut self, offset: u8, now_t: Tstates) -> u8 {
         self.advance_to(now_t);
         let now_t = self.now_t;
         let (ch, reg) = ((offset / 4) as usize, offset % 4);
@@ -250,14 +251,14 @@ impl Device for Timer {
                 } else {
                     // the counter shows whole prescaler periods left, rounded up
                     let left_t = c.next_zc_t - now_t; // > 0 after advance_to
-                    left_t.div_ceil(c.prescale()) as u8
+                    left_t.0.div_ceil(c.prescale()) as u8
                 }
             }
             _ => c.zc_flag as u8,
         }
     }
 
-    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+    fn write(&mut self, offset: u8, value: u8, now_t: Tstates) {
         self.advance_to(now_t);
         let now_t = self.now_t;
         let (ch, reg) = ((offset / 4) as usize, offset % 4);
@@ -279,7 +280,7 @@ impl Device for Timer {
         }
     }
 
-    fn advance_to(&mut self, now_t: u64) {
+    fn advance_to(&mut self, now_t: Tstates) {
         let now_t = now_t.min(crate::time::MAX_T);
         if now_t <= self.now_t {
             return;
@@ -298,7 +299,7 @@ impl Device for Timer {
         }
     }
 
-    fn next_event_t(&self) -> Option<u64> {
+    fn next_event_t(&self) -> Option<Tstates> {
         (0..CHANNELS)
             .filter(|&ch| ctrl::IE.get(self.ch[ch].ctrl) == 1 && !self.ch[ch].zc_flag)
             .filter_map(|ch| self.nth_zc_t(ch, 1))
@@ -323,12 +324,12 @@ impl Timer {
                 ctrl: c.ctrl,
                 time_constant: c.tc,
                 running: c.running,
-                next_zero_t: c.next_zc_t,
+                next_zero_t: c.next_zc_t.0,
                 count: c.count,
                 zero_flag: c.zc_flag,
                 zero_total: c.zc_total,
             }),
-            now_t: self.now_t,
+            now_t: self.now_t.0,
         }
     }
 
@@ -339,12 +340,12 @@ impl Timer {
                 ctrl: c.ctrl,
                 tc: c.time_constant,
                 running: c.running,
-                next_zc_t: c.next_zero_t,
+                next_zc_t: Tstates(c.next_zero_t),
                 count: c.count,
                 zc_flag: c.zero_flag,
                 zc_total: c.zero_total,
             }),
-            now_t: s.now_t,
+            now_t: Tstates(s.now_t),
         }
     }
 }
@@ -359,46 +360,46 @@ mod tests {
     #[test]
     fn timer_mode_period_is_prescale_times_tc() {
         let mut t = Timer::new();
-        t.write(offset::TC, 250, 100);
-        t.write(offset::CTRL, 0b1010_0001, 100); // IE, /256, RUN at T=100
-                                                 // first zero count at 100 + 256*250 = 64,100 (8 ms later)
-        assert_eq!(t.next_event_t(), Some(64_100));
-        t.advance_to(64_099);
+        t.write(offset::TC, 250, Tstates(100));
+        t.write(offset::CTRL, 0b1010_0001, Tstates(100)); // IE, /256, RUN at T=100
+                                                          // first zero count at 100 + 256*250 = 64,100 (8 ms later)
+        assert_eq!(t.next_event_t(), Some(Tstates(64_100)));
+        t.advance_to(Tstates(64_099));
         assert!(!t.irq());
-        t.advance_to(64_100);
+        t.advance_to(Tstates(64_100));
         assert!(t.irq());
         assert_eq!(t.zero_counts(0), 1);
-        t.write(offset::STATUS, 1, 64_100);
+        t.write(offset::STATUS, 1, Tstates(64_100));
         assert!(!t.irq());
-        assert_eq!(t.next_event_t(), Some(128_100));
+        assert_eq!(t.next_event_t(), Some(Tstates(128_100)));
     }
 
     #[test]
     fn count_register_counts_prescaler_periods_down() {
         let mut t = Timer::new();
-        t.write(offset::TC, 10, 0);
-        t.write(offset::CTRL, 0b0000_0001, 0); // /16, period 160 T
-                                               // at T=0 the counter holds 10; at T=17 it has 143 T = 8.94 prescaler periods left -> 9
-        assert_eq!(t.read(offset::COUNT, 17), 9);
-        assert_eq!(t.read(offset::COUNT, 160), 10); // just reloaded
+        t.write(offset::TC, 10, Tstates(0));
+        t.write(offset::CTRL, 0b0000_0001, Tstates(0)); // /16, period 160 T
+                                                        // at T=0 the counter holds 10; at T=17 it has 143 T = 8.94 prescaler periods left -> 9
+        assert_eq!(t.read(offset::COUNT, Tstates(17)), 9);
+        assert_eq!(t.read(offset::COUNT, Tstates(160)), 10); // just reloaded
     }
 
     #[test]
     fn cascade_gives_10_hz_and_5_hz_ticks() {
         let mut t = Timer::new();
-        t.write(offset::TC, 125, 0);
-        t.write(offset::CTRL, 0b0010_0001, 0); // ch0: /256 x 125 = 32,000 T = 4 ms
-        t.write(CH1 + offset::TC, 25, 0);
-        t.write(CH1 + offset::CTRL, 0b1100_0001, 0); // ch1: IE, counter, 25 x 4 ms = 100 ms
-        t.write(CH2 + offset::TC, 2, 0);
-        t.write(CH2 + offset::CTRL, 0b1100_0001, 0); // ch2: IE, counter, 2 x 100 ms = 200 ms
-                                                     // 100 ms = 800,000 T
-        assert_eq!(t.next_event_t(), Some(800_000));
-        t.advance_to(800_000);
+        t.write(offset::TC, 125, Tstates(0));
+        t.write(offset::CTRL, 0b0010_0001, Tstates(0)); // ch0: /256 x 125 = 32,000 T = 4 ms
+        t.write(CH1 + offset::TC, 25, Tstates(0));
+        t.write(CH1 + offset::CTRL, 0b1100_0001, Tstates(0)); // ch1: IE, counter, 25 x 4 ms = 100 ms
+        t.write(CH2 + offset::TC, 2, Tstates(0));
+        t.write(CH2 + offset::CTRL, 0b1100_0001, Tstates(0)); // ch2: IE, counter, 2 x 100 ms = 200 ms
+                                                              // 100 ms = 800,000 T
+        assert_eq!(t.next_event_t(), Some(Tstates(800_000)));
+        t.advance_to(Tstates(800_000));
         assert!(t.channel_irq(1) && !t.channel_irq(2));
-        t.write(CH1 + offset::STATUS, 1, 800_000);
-        assert_eq!(t.next_event_t(), Some(1_600_000));
-        t.advance_to(10 * 800_000); // one second
+        t.write(CH1 + offset::STATUS, 1, Tstates(800_000));
+        assert_eq!(t.next_event_t(), Some(Tstates(1_600_000)));
+        t.advance_to(Tstates(10 * 800_000)); // one second
         assert_eq!(t.zero_counts(1), 10);
         assert_eq!(t.zero_counts(2), 5);
         assert_eq!(t.zero_counts(0), 250);
@@ -407,22 +408,22 @@ mod tests {
     #[test]
     fn tc_written_while_running_is_taken_at_reload() {
         let mut t = Timer::new();
-        t.write(offset::TC, 100, 0);
-        t.write(offset::CTRL, 0b1000_0001, 0); // /16 x 100 = 1,600 T
-        t.write(offset::TC, 50, 10);
-        assert_eq!(t.next_event_t(), Some(1_600));
-        t.advance_to(1_600);
-        t.write(offset::STATUS, 1, 1_600);
-        assert_eq!(t.next_event_t(), Some(1_600 + 800)); // 16 x 50
+        t.write(offset::TC, 100, Tstates(0));
+        t.write(offset::CTRL, 0b1000_0001, Tstates(0)); // /16 x 100 = 1,600 T
+        t.write(offset::TC, 50, Tstates(10));
+        assert_eq!(t.next_event_t(), Some(Tstates(1_600)));
+        t.advance_to(Tstates(1_600));
+        t.write(offset::STATUS, 1, Tstates(1_600));
+        assert_eq!(t.next_event_t(), Some(Tstates(1_600 + 800))); // 16 x 50
     }
 
     #[test]
     fn channel0_counter_mode_never_counts_and_tc0_means_256() {
         let mut t = Timer::new();
-        t.write(offset::CTRL, 0b1100_0001, 0);
+        t.write(offset::CTRL, 0b1100_0001, Tstates(0));
         assert_eq!(t.next_event_t(), None);
-        t.write(CH1 + offset::TC, 0, 0);
-        t.write(CH1 + offset::CTRL, 0b1010_0001, 0); // 256 x 256 = 65,536 T
-        assert_eq!(t.next_event_t(), Some(65_536));
+        t.write(CH1 + offset::TC, 0, Tstates(0));
+        t.write(CH1 + offset::CTRL, 0b1010_0001, Tstates(0)); // 256 x 256 = 65,536 T
+        assert_eq!(t.next_event_t(), Some(Tstates(65_536)));
     }
 }

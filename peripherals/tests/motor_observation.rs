@@ -3,6 +3,7 @@
 //! given the same inputs at the same T-states.
 
 use robo80_peripherals::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
+use robo80_peripherals::time::Tstates;
 
 fn drive(observe_every_t: Option<u64>) -> (u64, u64) {
     let mut ch = MotorChannel::new(Pwm::LEARNER, MotorParams::NOMINAL, 6000.0);
@@ -21,13 +22,13 @@ fn drive(observe_every_t: Option<u64>) -> (u64, u64) {
         let next_t = (t + step).min(end_t);
         while next_input < inputs.len() && inputs[next_input].0 <= next_t {
             let (at, mode, level) = inputs[next_input];
-            ch.set(mode, level, at);
+            ch.set(mode, level, Tstates(at));
             next_input += 1;
         }
-        ch.advance_to(next_t);
+        ch.advance_to(Tstates(next_t));
         t = next_t;
     }
-    ch.advance_to(end_t);
+    ch.advance_to(Tstates(end_t));
     (ch.wheel_travel_mm().to_bits(), ch.wheel_speed_mm_s().to_bits())
 }
 

@@ -9,6 +9,7 @@ use robo80_peripherals::ir::{IrBit, IrModem};
 use robo80_peripherals::motor::{DwarfMotor, MotorDriver, MotorParams};
 use robo80_peripherals::panel::Panel;
 use robo80_peripherals::sonar::{Echo, EchoProfile, FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::time::Tstates;
 use robo80_peripherals::time::MAX_T;
 use robo80_peripherals::timer::Timer;
 use robo80_peripherals::Device;
@@ -38,26 +39,26 @@ fn run(dev: &mut dyn Device, ops: &[Op], mut extra: impl FnMut(&mut dyn Device, 
     let mut t = 0u64;
     for o in ops {
         match *o {
-            Op::Write(off, v) => dev.write(off, v, t),
+            Op::Write(off, v) => dev.write(off, v, Tstates(t)),
             Op::Read(off) => {
-                dev.read(off, t);
+                dev.read(off, Tstates(t));
             }
             Op::Step(dt) => {
                 t = t.saturating_add(dt);
-                dev.advance_to(t);
-                if t <= MAX_T {
-                    if let Some(e) = dev.next_event_t() {
+                dev.advance_to(Tstates(t));
+                if t <= MAX_T.0 {
+                    if let Some(e) = dev.next_event_t().map(|e| e.0) {
                         assert!(e > t, "next event {e} not after now {t}");
                     }
                 }
             }
             Op::Far(back) => {
                 t = t.max(u64::MAX - back);
-                dev.advance_to(t);
+                dev.advance_to(Tstates(t));
                 let _ = dev.next_event_t();
             }
             Op::Back(dt) => {
-                dev.read(0, t.saturating_sub(dt));
+                dev.read(0, Tstates(t.saturating_sub(dt)));
             }
         }
         let _ = dev.irq();
@@ -99,7 +100,7 @@ proptest! {
     fn motor_driver_never_panics_and_never_faults(ops in prop::collection::vec(op(400_000), 0..40), seed in any::<u64>()) {
         let mut d = MotorDriver::seeded(seed);
         run(&mut d, &ops, |_, _| {});
-        prop_assert_eq!(d.read(MotorDriver::FAULTS, 1 << 40), 0); // a 38-hour jump
+        prop_assert_eq!(d.read(MotorDriver::FAULTS, Tstates(1 << 40)), 0); // a 38-hour jump
         let (l, r) = d.wheel_speeds_mm_s();
         prop_assert!(l.is_finite() && r.is_finite() && l.abs() < 1_500.0 && r.abs() < 1_500.0);
     }
@@ -108,7 +109,7 @@ proptest! {
     fn ir_modem_never_panics(ops in prop::collection::vec(op(200_000), 0..60),
                              bits in prop::collection::vec((0u64..3_000_000, 0u8..8, any::<bool>()), 0..80)) {
         let mut m = IrModem::new(0);
-        let bits: Vec<IrBit> = bits.into_iter().map(|(t, channel, bit)| IrBit { t, channel, bit }).collect();
+        let bits: Vec<IrBit> = bits.into_iter().map(|(t, channel, bit)| IrBit { t: Tstates(t), channel, bit }).collect();
         m.receive_bits(&bits);
         run(&mut m, &ops, |d, _| { let _ = d.next_event_t(); });
         let _ = m.take_tx_bits();
@@ -130,11 +131,11 @@ proptest! {
         let mut t = 0;
         for (n, dt) in nibbles {
             t += dt;
-            m.set_nibble(n, t);
-            s.advance_to(t);
+            m.set_nibble(n, Tstates(t));
+            s.advance_to(Tstates(t));
             prop_assert!(s.nibble() <= 0x0F);
         }
-        s.advance_to(u64::MAX - 1);
+        s.advance_to(Tstates(u64::MAX - 1));
         prop_assert!(m.wheel_speed_mm_s().is_finite());
     }
 }

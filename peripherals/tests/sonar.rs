@@ -7,6 +7,7 @@
 //! V(t) = 20 + 1980 e^(-t/200us); cross-talk 400 mV (1 - e^(-t/20us)) during the 200 us burst.
 
 use robo80_peripherals::sonar::{count_to_mm, Echo, EchoProfile, FrontEnd, Sonar, SonarSet};
+use robo80_peripherals::time::Tstates;
 use robo80_peripherals::Device;
 
 const START: u8 = 0x04;
@@ -19,12 +20,12 @@ fn quiet() -> FrontEnd {
 
 /// Ping `set` at T = `t0` with CTRL extra bits, run to completion; (count, status, done_t).
 fn ping(sonar: &mut Sonar, set: SonarSet, extra: u8, t0: u64) -> (u16, u8, u64) {
-    sonar.write(Sonar::CTRL, START | extra | set as u8, t0);
-    let done = sonar.next_event_t().expect("a ping is scheduled");
-    sonar.advance_to(done);
-    let lo = sonar.read(Sonar::RANGE_LO, done);
-    let hi = sonar.read(Sonar::RANGE_HI, done);
-    (u16::from_le_bytes([lo, hi]), sonar.read(Sonar::STATUS, done), done)
+    sonar.write(Sonar::CTRL, START | extra | set as u8, Tstates(t0));
+    let done = sonar.next_event_t().expect("a ping is scheduled").0;
+    sonar.advance_to(Tstates(done));
+    let lo = sonar.read(Sonar::RANGE_LO, Tstates(done));
+    let hi = sonar.read(Sonar::RANGE_HI, Tstates(done));
+    (u16::from_le_bytes([lo, hi]), sonar.read(Sonar::STATUS, Tstates(done)), done)
 }
 
 fn single(range_mm: f64, amplitude_mv: f64) -> EchoProfile {
@@ -77,9 +78,9 @@ fn nothing_in_range_times_out_after_6_3_ms() {
     assert_eq!(count, 1575);
     assert_eq!(status & 0xE0, 0x60, "DONE and TIMEOUT");
     assert!(s.irq());
-    s.write(Sonar::STATUS, 0x40, done); // W1C DONE
+    s.write(Sonar::STATUS, 0x40, Tstates(done)); // W1C DONE
     assert!(!s.irq());
-    assert_eq!(s.read(Sonar::STATUS, done) & 0x40, 0);
+    assert_eq!(s.read(Sonar::STATUS, Tstates(done)) & 0x40, 0);
 }
 
 #[test]
@@ -126,20 +127,24 @@ fn busy_flag_start_while_busy_and_burst_output() {
     let mut s = Sonar::new(quiet(), 1);
     s.set_echo_profile(SonarSet::Forward, EchoProfile::wall(500.0)).unwrap();
     s.set_echo_profile(SonarSet::FrontLeft, EchoProfile::wall(100.0)).unwrap();
-    s.write(Sonar::CTRL, START, 10);
-    assert_eq!(s.read(Sonar::STATUS, 11) & 0x80, 0x80, "BUSY");
-    assert_eq!(s.transmitting(10), Some(SonarSet::Forward));
-    assert_eq!(s.transmitting(10 + 1_599), Some(SonarSet::Forward)); // 8 x 200 T burst
-    assert_eq!(s.transmitting(10 + 1_600), None);
-    s.write(Sonar::CTRL, START | 1, 20); // ignored: busy
-    assert_eq!(s.next_event_t(), Some(10 + 730 * 32));
-    s.advance_to(10 + 730 * 32 - 1);
-    assert_eq!(s.read(Sonar::STATUS, 10 + 730 * 32 - 1) & 0xC0, 0x80, "still BUSY one T before");
+    s.write(Sonar::CTRL, START, Tstates(10));
+    assert_eq!(s.read(Sonar::STATUS, Tstates(11)) & 0x80, 0x80, "BUSY");
+    assert_eq!(s.transmitting(Tstates(10)), Some(SonarSet::Forward));
+    assert_eq!(s.transmitting(Tstates(10 + 1_599)), Some(SonarSet::Forward)); // 8 x 200 T burst
+    assert_eq!(s.transmitting(Tstates(10 + 1_600)), None);
+    s.write(Sonar::CTRL, START | 1, Tstates(20)); // ignored: busy
+    assert_eq!(s.next_event_t(), Some(Tstates(10 + 730 * 32)));
+    s.advance_to(Tstates(10 + 730 * 32 - 1));
+    assert_eq!(
+        s.read(Sonar::STATUS, Tstates(10 + 730 * 32 - 1)) & 0xC0,
+        0x80,
+        "still BUSY one T before"
+    );
     // SET = 3: no transducer, START ignored
-    s.advance_to(100_000);
-    s.write(Sonar::CTRL, START | 3, 100_000);
+    s.advance_to(Tstates(100_000));
+    s.write(Sonar::CTRL, START | 3, Tstates(100_000));
     assert_eq!(s.next_event_t(), None);
-    assert_eq!(s.read(7, 100_000), 0xFF);
+    assert_eq!(s.read(7, Tstates(100_000)), 0xFF);
 }
 
 #[test]
@@ -195,9 +200,9 @@ fn late_echoes_give_the_outcome_of_knowing_them_from_the_start() {
 
         let mut told = Sonar::new(FrontEnd::default(), seed);
         told.set_echo_profile(SonarSet::Forward, single(wall.range_mm, wall.amplitude_mv)).unwrap();
-        told.write(Sonar::CTRL, START | SonarSet::Forward as u8, 1000);
+        told.write(Sonar::CTRL, START | SonarSet::Forward as u8, Tstates(1000));
         // 2 ms in, before the late echo's 2624 us arrival, the ping is still on.
-        told.advance_to(1000 + 16_000);
+        told.advance_to(Tstates(1000 + 16_000));
         assert!(told.active_ping().is_some());
         assert_eq!(told.add_late_echoes(&[late]), Ok(1));
         let (c2, s2, d2) = {
@@ -205,7 +210,7 @@ fn late_echoes_give_the_outcome_of_knowing_them_from_the_start() {
             told.advance_to(d);
             let lo = told.read(Sonar::RANGE_LO, d);
             let hi = told.read(Sonar::RANGE_HI, d);
-            (u16::from_le_bytes([lo, hi]), told.read(Sonar::STATUS, d), d)
+            (u16::from_le_bytes([lo, hi]), told.read(Sonar::STATUS, d), d.0)
         };
         assert_eq!((c2, s2, d2), (count, status, done), "seed {seed}");
         // The late echo at 450 mm (2624 us) is what it latched, not the wall at 700 mm.
@@ -215,8 +220,8 @@ fn late_echoes_give_the_outcome_of_knowing_them_from_the_start() {
     // An echo that would have arrived by the device's time is refused (it could have
     // changed what the device has shown): 2 ms in, an echo at 300 mm (1749 us).
     let mut s = Sonar::new(FrontEnd::default(), 1);
-    s.write(Sonar::CTRL, START | SonarSet::Forward as u8, 0);
-    s.advance_to(16_000);
+    s.write(Sonar::CTRL, START | SonarSet::Forward as u8, Tstates(0));
+    s.advance_to(Tstates(16_000));
     assert_eq!(s.add_late_echoes(&[Echo { range_mm: 300.0, amplitude_mv: 500.0 }]), Ok(0));
-    assert_eq!(s.next_event_t(), Some(1575 * 32), "still a time-out");
+    assert_eq!(s.next_event_t(), Some(Tstates(1575 * 32)), "still a time-out");
 }

@@ -170,7 +170,7 @@ fn trace(args: &TraceArgs) -> Result<(), String> {
         let mut ir = Signal::new("ir_tx", 1);
         ir.set(0, 1);
         for b in &ir_bits {
-            ir.set(b.t, b.bit as u64);
+            ir.set(b.t.0, b.bit as u64);
         }
         let text = write_vcd("learning_robot", &[port, data, rd, wr, inta, ir]);
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -90,18 +90,18 @@ impl SevenDwarf {
         // covers that T-state, [now, until), so other robots hear the pings from then on
         // (the echo profile is asked for at the latch, LATCH_OFFSET_T later, by when every
         // robot's pings of that cycle are known: lockstep Dwarfs hear each other).
-        let mut ping_t = self.now.0.div_ceil(CYCLE_T).saturating_mul(CYCLE_T);
-        while ping_t < until.0 {
+        let mut ping_t = CYCLE_T.saturating_mul(self.now.div_ceil(CYCLE_T));
+        while ping_t < until {
             for set in DWARF_SETS {
-                env.ping(set, Tstates(ping_t));
+                env.ping(set, ping_t);
             }
             ping_t = ping_t.saturating_add(CYCLE_T);
         }
         while let Some(latch_t) = self.sonar.next_event_t() {
-            if latch_t > until.0 {
+            if latch_t > until {
                 break;
             }
-            let ping_t = Tstates(latch_t - latch_t % CYCLE_T);
+            let ping_t = latch_t - latch_t % CYCLE_T;
             for (pair, set) in DWARF_SETS.into_iter().enumerate() {
                 // An invalid profile from the world keeps the last one.
                 let _ = self.sonar.set_echo_profile(pair, env.echo_profile(set, ping_t));
@@ -116,16 +116,16 @@ impl SevenDwarf {
             if self.latches.len() == self.latch_limit {
                 self.latches.remove(0);
             }
-            self.latches.push(DwarfLatch { t: Tstates(latch_t), address, data });
+            self.latches.push(DwarfLatch { t: latch_t, address, data });
         }
-        DwarfMotor::advance_pair_to(&mut self.left, &mut self.right, until.0);
+        DwarfMotor::advance_pair_to(&mut self.left, &mut self.right, until);
         self.now = self.now.max(until);
     }
 
     /// The world held the robot back: the ground under the wheels moved at `ground` (left,
     /// right, mm/s) over the last `dt_s`; the tyres grip with at most `traction_n` each.
     pub fn apply_ground_speeds(&mut self, ground: (f64, f64), traction_n: f64, dt_s: f64) {
-        let t = self.now.0;
+        let t = self.now;
         self.left.channel_mut().apply_ground_speed(ground.0, traction_n, dt_s, t);
         self.right.channel_mut().apply_ground_speed(ground.1, traction_n, dt_s, t);
     }

@@ -128,7 +128,7 @@ pub struct LearnerHardware {
     pub trace: Option<BusTrace>,
     pub(crate) last_fetch_was_ed: bool,
     /// The /INT line is known not to change before this T-state (unless a port is touched).
-    pub(crate) int_valid_until: u64,
+    pub(crate) int_valid_until: Tstates,
     pub(crate) int_level: bool,
 }
 
@@ -176,7 +176,7 @@ impl LearnerHardware {
             rom_writes: 0,
             trace: None,
             last_fetch_was_ed: false,
-            int_valid_until: 0,
+            int_valid_until: Tstates::ZERO,
             int_level: false,
         })
     }
@@ -221,7 +221,7 @@ impl LearnerHardware {
     /// The bus's latches as a snapshot saves them: (the last opcode fetched was EDh, /INT is
     /// known not to change before this T-state, the /INT level).
     pub fn bus_latches(&self) -> (bool, u64, bool) {
-        (self.last_fetch_was_ed, self.int_valid_until, self.int_level)
+        (self.last_fetch_was_ed, self.int_valid_until.0, self.int_level)
     }
 
     /// The device `id` selects.
@@ -238,8 +238,8 @@ impl LearnerHardware {
 
     /// Reads `offsets` of device `id` at `t` from a copy of it: a read that clears a flag
     /// clears it in the copy only (a debugger's peek).
-    pub fn peek_registers(&self, id: DeviceId, offsets: &[u8], t: u64) -> Vec<u8> {
-        fn read_all(mut d: impl Device, offsets: &[u8], t: u64) -> Vec<u8> {
+    pub fn peek_registers(&self, id: DeviceId, offsets: &[u8], t: Tstates) -> Vec<u8> {
+        fn read_all(mut d: impl Device, offsets: &[u8], t: Tstates) -> Vec<u8> {
             offsets.iter().map(|&o| d.read(o, t)).collect()
         }
         with_device!(self, id, d => read_all(d.clone(), offsets, t))
@@ -247,12 +247,12 @@ impl LearnerHardware {
 
     /// Brings every device that can interrupt ([`IRQ_DEVICES`]) to `t` and copies their
     /// request lines into the daisy chain. (The others catch up when touched.)
-    fn sync_devices(&mut self, t: u64) {
+    fn sync_devices(&mut self, t: Tstates) {
         for id in IRQ_DEVICES {
             with_device!(mut self, id, d => d.advance_to(t));
         }
         self.update_requests();
-        self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
+        self.int_valid_until = self.next_event_t().unwrap_or(Tstates::MAX);
     }
 
     /// Copies the devices' request lines (as of their own time) into the chain, wired as
@@ -295,12 +295,12 @@ impl LearnerHardware {
         if self.sonar.active_ping().is_some_and(|p| p.set == set)
             && self.sonar.add_late_echoes(echoes).is_ok_and(|n| n > 0)
         {
-            self.int_valid_until = self.next_event_t().unwrap_or(u64::MAX);
+            self.int_valid_until = self.next_event_t().unwrap_or(Tstates::MAX);
         }
     }
 
     /// The earliest T-state at which a device changes something the CPU can see.
-    pub fn next_event_t(&self) -> Option<u64> {
+    pub fn next_event_t(&self) -> Option<Tstates> {
         IRQ_DEVICES.into_iter().filter_map(|id| with_device!(self, id, d => d.next_event_t())).min()
     }
 
@@ -317,7 +317,7 @@ impl LearnerHardware {
     }
 
     /// An `IN`: the port map decodes A7..A0 (A15..A8 are not decoded).
-    fn port_read(&mut self, port: u16, t: u64) -> u8 {
+    fn port_read(&mut self, port: u16, t: Tstates) -> u8 {
         let Some((dev, offset)) = portmap::decode(port as u8) else {
             return 0xFF;
         };
@@ -330,7 +330,7 @@ impl LearnerHardware {
     /// An `OUT`. A ping's outcome is fixed by what the set hears from the moment it starts,
     /// so a write that sets the sonar's `CTRL.START` first asks the world for that set's echo
     /// profile at this T-state.
-    fn port_write<S: Surroundings>(&mut self, env: &mut S, port: u16, value: u8, t: u64) {
+    fn port_write<S: Surroundings>(&mut self, env: &mut S, port: u16, value: u8, t: Tstates) {
         let Some((dev, offset)) = portmap::decode(port as u8) else {
             return;
         };
@@ -341,8 +341,8 @@ impl LearnerHardware {
             let set = SonarSet::from_index(sonar_regs::ctrl::SET.get(value));
             // A START while a ping is under way is ignored by the controller: no ping.
             if let Some(set) = set.filter(|_| self.sonar.can_start(t)) {
-                env.ping(set, Tstates(t));
-                let profile = env.echo_profile(set, Tstates(t));
+                env.ping(set, t);
+                let profile = env.echo_profile(set, t);
                 // An invalid profile from the world keeps the old one.
                 let _ = self.sonar.set_echo_profile(set, profile);
             }
@@ -399,19 +399,19 @@ impl<S: Surroundings> Bus for LearnerBus<'_, S> {
 
     fn input(&mut self, port: u16, t: Tstates) -> u8 {
         self.stable_read |= spin::stable_port(port).is_some();
-        let v = self.hw.port_read(port, t.0);
+        let v = self.hw.port_read(port, t);
         self.hw.record(t, Cycle::IoRead, port, v);
         v
     }
 
     fn output(&mut self, port: u16, value: u8, t: Tstates) {
-        self.hw.port_write(self.env, port, value, t.0);
+        self.hw.port_write(self.env, port, value, t);
         self.hw.record(t, Cycle::IoWrite, port, value);
     }
 
     fn int_ack(&mut self, t: Tstates) -> u8 {
         let hw = &mut *self.hw;
-        hw.sync_devices(t.0);
+        hw.sync_devices(t);
         let v = hw.intc.acknowledge();
         hw.int_level = hw.intc.int_line();
         hw.record(t, Cycle::IntAck, 0, v);
@@ -421,8 +421,8 @@ impl<S: Surroundings> Bus for LearnerBus<'_, S> {
     #[inline]
     fn int_line(&mut self, t: Tstates) -> bool {
         let hw = &mut *self.hw;
-        if t.0 >= hw.int_valid_until {
-            hw.sync_devices(t.0);
+        if t >= hw.int_valid_until {
+            hw.sync_devices(t);
         }
         hw.int_level
     }
@@ -471,7 +471,7 @@ impl LearningRobot {
                 skipped += self.skip_spin(until, env);
             }
         }
-        self.hw.sync_devices(self.cpu.t.0);
+        self.hw.sync_devices(self.cpu.t);
         skipped
     }
 
@@ -483,22 +483,22 @@ impl LearningRobot {
         let Some(turn) = self.prove_turn(until, env) else {
             return 0;
         };
-        let now = self.cpu.t.0;
-        let mut horizon = self.hw.int_valid_until.min(until.0);
+        let now = self.cpu.t;
+        let mut horizon = self.hw.int_valid_until.min(until);
         for &(_, _, dev) in &turn.reads[..turn.n_reads] {
             if let Some(e) = self.hw.device(dev).next_event_t() {
                 horizon = horizon.min(e);
             }
         }
         // Every skipped turn's last /INT sample (its end - 1) and reads come before `horizon`.
-        let n = horizon.saturating_sub(now) / turn.period_t;
+        let n = horizon.saturating_sub(now).0 / turn.period_t;
         if n == 0 {
             return 0;
         }
         // The devices as the last skipped turn leaves them: its reads, at their T-states.
         let shift_t = n * turn.period_t;
         for &(port, t, _) in &turn.reads[..turn.n_reads] {
-            self.hw.port_read(port, t + shift_t);
+            self.hw.port_read(port, Tstates(t + shift_t));
         }
         self.cpu.skip_loop_iterations(n, turn.period_t, turn.m1);
         n
@@ -566,39 +566,39 @@ impl LearningRobot {
             }
         }
         std::mem::swap(&mut self.hw.trace, &mut own);
-        self.hw.sync_devices(self.cpu.t.0);
+        self.hw.sync_devices(self.cpu.t);
         stopped
     }
 
     /// In HALT with /INT quiet: jump over the NOP cycles before the next event, landing on the
     /// first M1 boundary at which /INT is sampled at or after it.
     fn skip_idle(&mut self, until: Tstates) {
-        let now = self.cpu.t.0;
+        let now = self.cpu.t;
         // /INT is sampled at the last T-state of each cycle: the step starting at `s`
         // samples at `s - 1`.
-        self.hw.sync_devices(now.saturating_sub(1));
+        self.hw.sync_devices(now.saturating_sub(Tstates(1)));
         if self.hw.int_level && self.cpu.regs.iff1 {
             return;
         }
         // The sync just set `int_valid_until` to the next device event (or u64::MAX).
-        let target = self.hw.int_valid_until.min(until.0);
+        let target = self.hw.int_valid_until.min(until);
         // Smallest s = now + 4k with s - 1 >= target.
         if target + 1 > now {
-            let cycles = (target + 1 - now).div_ceil(4);
+            let cycles = (target + 1 - now).div_ceil(Tstates(4));
             self.cpu.skip_halt_cycles(cycles);
         }
     }
 
     /// Current wheel speeds (left, right) in mm/s, after bringing the motors to the CPU's time.
     pub fn wheel_speeds_mm_s(&mut self) -> (f64, f64) {
-        self.hw.motors.advance_to(self.cpu.t.0);
+        self.hw.motors.advance_to(self.cpu.t);
         self.hw.motors.wheel_speeds_mm_s()
     }
 
     /// The world held the robot back: the ground under the wheels moved at `ground` (left,
     /// right, mm/s) over the last `dt_s`; the tyres grip with at most `traction_n` each.
     pub fn apply_ground_speeds(&mut self, ground: (f64, f64), traction_n: f64, dt_s: f64) {
-        self.hw.motors.apply_ground_speeds(ground, traction_n, dt_s, self.cpu.t.0);
+        self.hw.motors.apply_ground_speeds(ground, traction_n, dt_s, self.cpu.t);
     }
 }
 
@@ -623,7 +623,7 @@ impl super::Board for LearningRobot {
     }
 
     fn take_ir_bits(&mut self, until: Tstates) -> Vec<robo80_peripherals::ir::IrBit> {
-        self.hw.ir.advance_to(until.0);
+        self.hw.ir.advance_to(until);
         self.hw.ir.take_tx_bits()
     }
 
@@ -645,7 +645,7 @@ impl super::Board for LearningRobot {
 
     fn listening(&self) -> Option<(SonarSet, Tstates)> {
         // `run_until` ends with the sonar brought to the CPU's time.
-        self.hw.sonar.active_ping().map(|p| (p.set, Tstates(p.start_t)))
+        self.hw.sonar.active_ping().map(|p| (p.set, p.start_t))
     }
 
     fn hear_late(&mut self, set: SonarSet, echoes: &[robo80_peripherals::sonar::Echo]) {

@@ -113,7 +113,7 @@ impl<S: Surroundings> Bus for Recorder<'_, '_, S> {
     }
     fn int_line(&mut self, t: Tstates) -> bool {
         // At or past `int_valid_until` the board brings its devices up to date.
-        self.spoiled |= t.0 >= self.bus.hw.int_valid_until;
+        self.spoiled |= t >= self.bus.hw.int_valid_until;
         self.bus.int_line(t)
     }
     fn nmi_edge(&mut self, t: Tstates) -> bool {

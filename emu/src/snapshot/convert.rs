@@ -231,7 +231,7 @@ fn learner(m: &LearningRobot) -> LearnerState {
         panel: h.panel.state(),
         rom_writes: h.rom_writes,
         last_fetch_was_ed: h.last_fetch_was_ed,
-        int_valid_until_t: h.int_valid_until,
+        int_valid_until_t: h.int_valid_until.0,
         int_level: h.int_level,
     }
 }
@@ -581,7 +581,7 @@ fn to_learner(l: &LearnerState, at: &str) -> Res<LearningRobot> {
         rom_writes: l.rom_writes,
         trace: None,
         last_fetch_was_ed: l.last_fetch_was_ed,
-        int_valid_until: l.int_valid_until_t,
+        int_valid_until: Tstates(l.int_valid_until_t),
         int_level: l.int_level,
     };
     Ok(LearningRobot { cpu: to_cpu(&l.cpu), hw })

@@ -131,7 +131,7 @@ fn check_device_clocks(s: &SimState) -> Result<(), String> {
                 late(format!("{at}.sonar.now_t"), d.sonar.now_t)?;
                 late(format!("{at}.left.channel.now_t"), d.left.channel.now_t)?;
                 late(format!("{at}.right.channel.now_t"), d.right.channel.now_t)?;
-                let cycles = limit / robo80_peripherals::dwarf::CYCLE_T + 2;
+                let cycles = limit / robo80_peripherals::dwarf::CYCLE_T.0 + 2;
                 if d.sonar.cycle > cycles {
                     return Err(format!(
                         "{at}.sonar.cycle: {} is beyond sim.now_t + {MAX_CLOCK_LEAD_T} T-states",

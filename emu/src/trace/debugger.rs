@@ -499,7 +499,6 @@ impl Debugger {
 
     fn devices(&self, only: Option<&str>) -> Result<String, String> {
         let (cpu, hw) = self.machine();
-        let t = cpu.t.0;
         if let Some(d) = only {
             if DeviceId::from_name(d).is_none() {
                 let names: Vec<&str> = LEARNER_PORTS.iter().map(|b| b.device.name()).collect();
@@ -510,7 +509,7 @@ impl Debugger {
         for block in LEARNER_PORTS.iter().filter(|b| only.is_none_or(|d| d == b.device.name())) {
             // Reads go to a copy: a read that clears a flag clears it there only.
             let offsets: Vec<u8> = block.registers.registers.iter().map(|r| r.offset).collect();
-            let values = hw.peek_registers(block.device, &offsets, t);
+            let values = hw.peek_registers(block.device, &offsets, cpu.t);
             for (reg, &v) in block.registers.registers.iter().zip(&values) {
                 let fields: Vec<String> =
                     reg.fields.iter().map(|f| format!("{}={}", f.name, f.get(v))).collect();

@@ -324,7 +324,7 @@ impl ReplayRecorder {
                 let sets = sets_of(r);
                 for p in [m.hw.sonar.last_ping(), m.hw.sonar.active_ping()].into_iter().flatten() {
                     // A ping is latched from its DONE T-state on (the device catches up lazily).
-                    if p.done_t > sim.now.0 {
+                    if p.done_t > sim.now {
                         continue;
                     }
                     if let Some(k) = sets.iter().position(|&s| s == p.set) {

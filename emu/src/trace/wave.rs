@@ -27,6 +27,7 @@ use super::BusEvent;
 use crate::board::LearnerHardware;
 use crate::bus::Cycle;
 use crate::sim::{Machine, Sim};
+use crate::time::Tstates;
 use crate::z80::Z80;
 use robo80_peripherals::ir::BIT_THIRDS;
 use robo80_peripherals::motor::driver::decode;
@@ -150,43 +151,45 @@ impl WaveRecorder {
         let fe = hw.sonar.front_end();
         thr.set(lo, fe.v0_mv);
         for p in &self.pings {
-            if p.done_t < lo || p.start_t >= hi {
+            // The waveform's times are plain T-state numbers (VCD).
+            let (start_t, burst_end_t, done_t) = (p.start_t.0, p.burst_end_t.0, p.done_t.0);
+            if done_t < lo || start_t >= hi {
                 continue;
             }
-            let s = p.start_t.max(lo);
+            let s = start_t.max(lo);
             stx.set(s, 1);
             sset.set(s, p.set as u64);
             echo.set(s, 0);
-            if p.burst_end_t < hi {
-                stx.set(p.burst_end_t.max(lo), 0);
+            if burst_end_t < hi {
+                stx.set(burst_end_t.max(lo), 0);
             }
-            let mut t = p.start_t;
-            while t < p.done_t.min(hi) {
+            let mut t = start_t;
+            while t < done_t.min(hi) {
                 if t >= lo {
-                    let us = (t - p.start_t) as f64 / 8.0;
+                    let us = (t - start_t) as f64 / 8.0;
                     thr.set(t, fe.threshold_mv(us, p.hold_min));
                 }
                 t += THRESHOLD_STEP_T;
             }
-            if p.done_t < hi {
-                thr.set(p.done_t.max(lo), fe.v0_mv);
-                range.set(p.done_t, p.count as u64);
+            if done_t < hi {
+                thr.set(done_t.max(lo), fe.v0_mv);
+                range.set(done_t, p.count as u64);
                 if !p.timed_out {
-                    echo.set(p.done_t, 1);
+                    echo.set(done_t, 1);
                 }
             }
         }
         // The UART's lines.
         let mut itx = Signal::new("ir_tx", 1);
         itx.set(lo, 1);
-        for b in tx.iter().filter(|b| (lo..hi).contains(&b.t)) {
-            itx.set(b.t, b.bit as u64);
+        for b in tx.iter().filter(|b| (lo..hi).contains(&b.t.0)) {
+            itx.set(b.t.0, b.bit as u64);
         }
         let mut irx = Signal::new("ir_rx", 1);
         irx.set(lo, 1);
         for byte in hw.ir.rx_log() {
             // The stop bit is sampled mid-bit: the start bit began 9.5 bits earlier.
-            let stop_sample_thirds = byte.t * 3;
+            let stop_sample_thirds = byte.t.0 * 3;
             let Some(start3) = stop_sample_thirds.checked_sub(BIT_THIRDS * 19 / 2) else {
                 continue;
             };
@@ -224,13 +227,13 @@ impl WaveRecorder {
             let (mode, level) = decode(value);
             let mut t = start.max(lo);
             while t < end {
-                let (on, phase_end) = p.phase_at(t, level);
+                let (on, phase_end) = p.phase_at(Tstates(t), level);
                 let on = on && level > 0;
                 pwm.set(t, on as u64);
                 gates.set(t, gate_bits(mode, on));
                 // Constant levels need no edges: jump to the segment's end.
-                t = if level == 0 || level >= p.steps { end } else { phase_end.min(end) };
-                debug_assert!(period > 0);
+                t = if level == 0 || level >= p.steps { end } else { phase_end.0.min(end) };
+                debug_assert!(period > Tstates::ZERO);
             }
         }
         (pwm, gates)
@@ -287,7 +290,7 @@ impl Probe for WaveRecorder {
             let s = self.next_sample_t;
             for k in 0..2 {
                 if let Some(ch) = hw.motors.channel(k) {
-                    let c = ch.probe_at(s);
+                    let c = ch.probe_at(Tstates(s));
                     self.analog[k].set(s, c.current_a());
                     self.analog[2 + k].set(s, c.wheel_speed_mm_s());
                 }

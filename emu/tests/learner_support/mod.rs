@@ -75,7 +75,7 @@ impl Learner {
         let mut t = Tstates::from_ms(250);
         self.robot.run_until(t, env);
         while self.u16("ticks") < ticks {
-            t = t + Tstates::from_ms(10);
+            t += Tstates::from_ms(10);
             self.robot.run_until(t, env);
             assert!(t.0 < Tstates::from_ms(60_000).0, "the learner never ran its main loop");
         }

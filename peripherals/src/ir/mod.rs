@@ -22,6 +22,7 @@
 
 use crate::device::Device;
 use crate::regs::RegisterBlock;
+use crate::time::Tstates;
 use std::collections::VecDeque;
 
 /// The five carrier channels, Hz (GUIDE: five robots at 220/265/310/355/400 kHz).
@@ -34,8 +35,8 @@ pub const BIT_THIRDS: u64 = 3 * crate::time::CLOCK_HZ / BAUD;
 pub const FRAME_BITS: u64 = 10;
 
 /// T-state at which bit `k` of a frame starting at `start_thirds` begins.
-pub fn bit_start_t(start_thirds: u64, k: u64) -> u64 {
-    (start_thirds + k * BIT_THIRDS) / 3
+pub fn bit_start_t(start_thirds: u64, k: u64) -> Tstates {
+    Tstates((start_thirds + k * BIT_THIRDS) / 3)
 }
 
 /// One bit keyed onto (or received from) a carrier.
@@ -44,7 +45,7 @@ pub fn bit_start_t(start_thirds: u64, k: u64) -> u64 {
 )]
 pub struct IrBit {
     /// T-state at which the bit starts.
-    pub t: u64,
+    pub t: Tstates,
     /// Carrier channel 0..=4.
     pub channel: u8,
     pub bit: bool,
@@ -150,7 +151,7 @@ enum Rx {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct RxByte {
     /// T-state of the stop bit's sample (when RX_FULL rises).
-    pub t: u64,
+    pub t: Tstates,
     pub byte: u8,
     pub framing_error: bool,
     pub overrun: bool,
@@ -269,7 +270,7 @@ impl IrModem {
                         self.rx_log.remove(0);
                     }
                     self.rx_log.push(RxByte {
-                        t: sample_thirds.div_ceil(3),
+                        t: Tstates(sample_thirds.div_ceil(3)),
                         byte: shift,
                         framing_error: !bit,
                         overrun,
@@ -291,7 +292,7 @@ impl IrModem {
 
     fn advance_rx(&mut self, now_thirds: u64) {
         loop {
-            let bit_sample = self.rx_pending.front().map(|b| b.t * 3 + HALF);
+            let bit_sample = self.rx_pending.front().map(|b| b.t.0 * 3 + HALF);
             let mark = self.mark_deadline();
             let take_bit = match (bit_sample, mark) {
                 (Some(s), Some(m)) => s <= m,
@@ -308,16 +309,16 @@ impl IrModem {
                 if Some(b.channel) != self.tuned() {
                     continue;
                 }
-                self.last_carrier_t = Some(b.t);
+                self.last_carrier_t = Some(b.t.0);
                 match self.rx {
                     Rx::Idle => {
                         if !b.bit {
-                            self.rx = Rx::Frame { t0_thirds: b.t * 3, next: 1, shift: 0 };
+                            self.rx = Rx::Frame { t0_thirds: b.t.0 * 3, next: 1, shift: 0 };
                         }
                     }
                     Rx::Frame { t0_thirds, next, .. } => {
                         let idx =
-                            (b.t * 3).saturating_sub(t0_thirds).saturating_add(HALF) / BIT_THIRDS;
+                            (b.t.0 * 3).saturating_sub(t0_thirds).saturating_add(HALF) / BIT_THIRDS;
                         if idx == next {
                             self.rx_bit(b.bit, s);
                         } // else: a second transmitter's bit in a slot already decided: lost
@@ -348,7 +349,7 @@ impl Device for IrModem {
         &REGISTERS
     }
 
-    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+    fn read(&mut self, offset: u8, now_t: Tstates) -> u8 {
         self.advance_to(now_t);
         match offset {
             Self::DATA => {
@@ -370,7 +371,7 @@ impl Device for IrModem {
         }
     }
 
-    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+    fn write(&mut self, offset: u8, value: u8, now_t: Tstates) {
         self.advance_to(now_t);
         match offset {
             Self::DATA => {
@@ -388,18 +389,18 @@ impl Device for IrModem {
         }
     }
 
-    fn advance_to(&mut self, now_t: u64) {
-        self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
+    fn advance_to(&mut self, now_t: Tstates) {
+        self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T).0);
         let now3 = self.now_t * 3;
         self.advance_tx(now3);
         self.advance_rx(now3);
     }
 
-    fn next_event_t(&self) -> Option<u64> {
+    fn next_event_t(&self) -> Option<Tstates> {
         let tx = self.tx_holding.map(|_| self.tx_busy_until.div_ceil(3));
-        let bit = self.rx_pending.front().map(|b| (b.t * 3 + HALF).div_ceil(3));
+        let bit = self.rx_pending.front().map(|b| (b.t.0 * 3 + HALF).div_ceil(3));
         let mark = self.mark_deadline().map(|m| m.div_ceil(3));
-        [tx, bit, mark].into_iter().flatten().min()
+        [tx, bit, mark].into_iter().flatten().min().map(Tstates)
     }
 
     fn irq(&self) -> bool {
@@ -414,12 +415,12 @@ impl Device for IrModem {
 impl IrBit {
     /// The saved state (`docs/snapshots.md`).
     pub fn state(&self) -> crate::state::IrBitState {
-        crate::state::IrBitState { t: self.t, channel: self.channel, bit: self.bit }
+        crate::state::IrBitState { t: self.t.0, channel: self.channel, bit: self.bit }
     }
 
     /// The bit from a saved state.
     pub fn from_state(s: &crate::state::IrBitState) -> Self {
-        IrBit { t: s.t, channel: s.channel, bit: s.bit }
+        IrBit { t: Tstates(s.t), channel: s.channel, bit: s.bit }
     }
 }
 
@@ -450,7 +451,7 @@ impl IrModem {
                 .rx_log
                 .iter()
                 .map(|b| RxByteState {
-                    t: b.t,
+                    t: b.t.0,
                     byte: b.byte,
                     framing_error: b.framing_error,
                     overrun: b.overrun,
@@ -483,7 +484,7 @@ impl IrModem {
                 .rx_log
                 .iter()
                 .map(|b| RxByte {
-                    t: b.t,
+                    t: Tstates(b.t),
                     byte: b.byte,
                     framing_error: b.framing_error,
                     overrun: b.overrun,

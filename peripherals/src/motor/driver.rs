@@ -10,6 +10,7 @@ use crate::device::Device;
 use crate::error::PeripheralError;
 use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
 use crate::regs::{Register, RegisterBlock};
+use crate::time::Tstates;
 
 /// `LEFT` (+0): the left motor's mode and speed.
 pub mod left {
@@ -105,7 +106,7 @@ impl MotorDriver {
     }
 
     /// Physical input: motor supply for both channels.
-    pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: u64) -> Result<(), PeripheralError> {
+    pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: Tstates) -> Result<(), PeripheralError> {
         for c in &mut self.channels {
             c.set_supply_mv(supply_mv, now_t)?;
         }
@@ -124,7 +125,7 @@ impl MotorDriver {
         ground_mm_s: (f64, f64),
         traction_n: f64,
         dt_s: f64,
-        now_t: u64,
+        now_t: Tstates,
     ) -> (f64, f64) {
         let [l, r] = &mut self.channels;
         (
@@ -149,7 +150,7 @@ impl Device for MotorDriver {
         &REGISTERS
     }
 
-    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+    fn read(&mut self, offset: u8, now_t: Tstates) -> u8 {
         self.advance_to(now_t);
         match offset {
             Self::LEFT | Self::RIGHT => self.regs[offset as usize],
@@ -158,7 +159,7 @@ impl Device for MotorDriver {
         }
     }
 
-    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+    fn write(&mut self, offset: u8, value: u8, now_t: Tstates) {
         const WRITABLE: [Register; 2] = [left::REG, right::REG];
         if let Some(r) = WRITABLE.get(offset as usize) {
             let k = offset as usize;
@@ -170,13 +171,13 @@ impl Device for MotorDriver {
         }
     }
 
-    fn advance_to(&mut self, now_t: u64) {
+    fn advance_to(&mut self, now_t: Tstates) {
         // Both wheels interleaved (the same result as one after the other).
         let [l, r] = &mut self.channels;
         MotorChannel::advance_pair_to(l, r, now_t);
     }
 
-    fn next_event_t(&self) -> Option<u64> {
+    fn next_event_t(&self) -> Option<Tstates> {
         None // nothing the CPU can see changes by itself
     }
 

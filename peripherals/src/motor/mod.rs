@@ -15,9 +15,10 @@ pub use nibble::DwarfMotor;
 pub use pwm::Pwm;
 
 use crate::error::PeripheralError;
+use crate::time::Tstates;
 
 /// Time jumps longer than this (2 s) are shortened, see [`MotorChannel::advance_to`].
-pub const LONG_JUMP_T: u64 = 16_000_000;
+pub const LONG_JUMP_T: Tstates = Tstates(16_000_000);
 
 /// What the driver logic asks of its bridge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -44,7 +45,7 @@ pub struct MotorChannel {
     mode: DriveMode,
     level: u8,
     supply_v: f64,
-    now_t: u64,
+    now_t: Tstates,
 }
 
 impl MotorChannel {
@@ -57,19 +58,19 @@ impl MotorChannel {
             mode: DriveMode::Coast,
             level: 0,
             supply_v: supply_mv / 1000.0,
-            now_t: 0,
+            now_t: Tstates::ZERO,
         }
     }
 
     /// Set mode and speed level at `now_t` (level clamped to the PWM's steps).
-    pub fn set(&mut self, mode: DriveMode, level: u8, now_t: u64) {
+    pub fn set(&mut self, mode: DriveMode, level: u8, now_t: Tstates) {
         self.advance_exactly_to(now_t);
         self.mode = mode;
         self.level = level.min(self.pwm.steps);
     }
 
     /// Physical input: the motor supply (the 6 V step-up regulator).
-    pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: u64) -> Result<(), PeripheralError> {
+    pub fn set_supply_mv(&mut self, supply_mv: f64, now_t: Tstates) -> Result<(), PeripheralError> {
         if !(supply_mv.is_finite() && (0.0..=24_000.0).contains(&supply_mv)) {
             return Err(PeripheralError::BadQuantity {
                 what: "supply_mv",
@@ -100,7 +101,7 @@ impl MotorChannel {
     /// periodic steady state) runs 1 s, measures one PWM period's travel, skips whole periods
     /// adding that travel, and runs the last second: the cost stays bounded however far the
     /// board jumps.
-    pub fn advance_to(&mut self, now_t: u64) {
+    pub fn advance_to(&mut self, now_t: Tstates) {
         let now_t = now_t.min(crate::time::MAX_T);
         if now_t.saturating_sub(self.now_t) > LONG_JUMP_T {
             let half = LONG_JUMP_T / 2;
@@ -118,7 +119,7 @@ impl MotorChannel {
 
     /// The channel as it is at exactly `t`, inside a PWM phase too, without touching this one:
     /// for waveforms and timelines (`advance_to` stops at phase boundaries).
-    pub fn probe_at(&self, t: u64) -> MotorChannel {
+    pub fn probe_at(&self, t: Tstates) -> MotorChannel {
         let mut c = self.clone();
         c.advance_exactly_to(t);
         c
@@ -126,7 +127,7 @@ impl MotorChannel {
 
     /// Catch up to exactly `now_t`, splitting the PWM phase there: for inputs (a new mode,
     /// level or supply) that take effect at that T-state.
-    fn advance_exactly_to(&mut self, now_t: u64) {
+    fn advance_exactly_to(&mut self, now_t: Tstates) {
         let now_t = now_t.min(crate::time::MAX_T);
         self.advance_to(now_t);
         self.run_to(now_t, false);
@@ -134,14 +135,14 @@ impl MotorChannel {
 
     /// Integrates phase by phase towards `now_t`; with `whole_phases`, stops at the last
     /// phase boundary not after it.
-    fn run_to(&mut self, now_t: u64, whole_phases: bool) {
+    fn run_to(&mut self, now_t: Tstates, whole_phases: bool) {
         while self.run_phase(now_t, whole_phases) {}
     }
 
     /// One step of [`MotorChannel::run_to`]: integrates the PWM phase under way (up to
     /// `now_t`); false when there is nothing more to do before `now_t`.
     #[inline(always)]
-    fn run_phase(&mut self, now_t: u64, whole_phases: bool) -> bool {
+    fn run_phase(&mut self, now_t: Tstates, whole_phases: bool) -> bool {
         if self.now_t >= now_t {
             return false;
         }
@@ -155,7 +156,7 @@ impl MotorChannel {
         }
         let end_t = phase_end_t.min(now_t);
         let state = self.bridge.apply(Self::gates(self.mode, on_phase));
-        let dt_s = (end_t - self.now_t) as f64 / crate::time::CLOCK_HZ as f64;
+        let dt_s = (end_t - self.now_t).0 as f64 / crate::time::CLOCK_HZ as f64;
         self.motor.step(state, self.supply_v, dt_s);
         self.now_t = end_t;
         true
@@ -165,7 +166,7 @@ impl MotorChannel {
     /// their phases interleaved, one of each in turn, so the processor overlaps the two
     /// motors' chains of divisions. Each channel does exactly what `advance_to` does (the
     /// same steps in the same order, bit for bit): they share nothing.
-    pub fn advance_pair_to(a: &mut MotorChannel, b: &mut MotorChannel, now_t: u64) {
+    pub fn advance_pair_to(a: &mut MotorChannel, b: &mut MotorChannel, now_t: Tstates) {
         let now_t = now_t.min(crate::time::MAX_T);
         let long = |c: &MotorChannel| now_t.saturating_sub(c.now_t) > LONG_JUMP_T;
         if long(a) || long(b) {
@@ -191,7 +192,7 @@ impl MotorChannel {
         ground_mm_s: f64,
         traction_n: f64,
         dt_s: f64,
-        now_t: u64,
+        now_t: Tstates,
     ) -> f64 {
         self.advance_exactly_to(now_t);
         self.motor.apply_ground_speed(ground_mm_s, traction_n, dt_s)
@@ -228,7 +229,7 @@ impl MotorChannel {
     }
 
     /// Bridge state at `now_t` (after `advance_to`).
-    pub fn bridge_state_at(&self, t: u64) -> BridgeState {
+    pub fn bridge_state_at(&self, t: Tstates) -> BridgeState {
         let (on, _) = self.pwm.phase_at(t, self.level);
         HBridge::decode(Self::gates(self.mode, on)).unwrap_or(BridgeState::Coast)
     }
@@ -249,7 +250,7 @@ impl MotorChannel {
     pub fn state(&self) -> crate::state::MotorChannelState {
         use crate::state::DriveModeName;
         crate::state::MotorChannelState {
-            pwm_step_t: self.pwm.step_t,
+            pwm_step_t: self.pwm.step_t.0,
             pwm_steps: self.pwm.steps,
             bridge_faults: self.bridge.faults(),
             motor: self.motor.state(),
@@ -261,7 +262,7 @@ impl MotorChannel {
             },
             level: self.level,
             supply_v: self.supply_v,
-            now_t: self.now_t,
+            now_t: self.now_t.0,
         }
     }
 
@@ -269,7 +270,7 @@ impl MotorChannel {
     pub fn from_state(s: &crate::state::MotorChannelState) -> Self {
         use crate::state::DriveModeName;
         MotorChannel {
-            pwm: Pwm { step_t: s.pwm_step_t, steps: s.pwm_steps },
+            pwm: Pwm { step_t: Tstates(s.pwm_step_t), steps: s.pwm_steps },
             bridge: HBridge::with_faults(s.bridge_faults),
             motor: DcMotor::from_state(&s.motor),
             mode: match s.mode {
@@ -280,7 +281,7 @@ impl MotorChannel {
             },
             level: s.level,
             supply_v: s.supply_v,
-            now_t: s.now_t,
+            now_t: Tstates(s.now_t),
         }
     }
 }
@@ -305,9 +306,9 @@ mod tests {
             let new = |k| MotorChannel::new(Pwm::DWARF, MotorParams::sample(seed, k), 6000.0);
             let (mut a, mut b) = (new(0), new(1));
             let (mut a2, mut b2) = (a.clone(), b.clone());
-            let mut t = 0u64;
+            let mut t = Tstates::ZERO;
             for (dt, ma, la, mb, lb, long) in ops {
-                t += if long { LONG_JUMP_T + 3 * dt } else { dt };
+                t += if long { LONG_JUMP_T + 3 * dt } else { Tstates(dt) };
                 MotorChannel::advance_pair_to(&mut a, &mut b, t);
                 a2.advance_to(t);
                 b2.advance_to(t);

@@ -9,6 +9,7 @@
 
 use crate::motor::{DriveMode, MotorChannel, MotorParams, Pwm};
 use crate::regs::{Access, Field};
+use crate::time::Tstates;
 
 /// The command's direction bit.
 pub const DIR: Field = Field::new("DIR", 3, 1, Access::W, "1 = forward, 0 = reverse");
@@ -41,7 +42,7 @@ impl DwarfMotor {
     }
 
     /// The EEPROM output latch changed (only the low 4 bits are used).
-    pub fn set_nibble(&mut self, nibble: u8, now_t: u64) {
+    pub fn set_nibble(&mut self, nibble: u8, now_t: Tstates) {
         self.nibble = nibble & (DIR.mask() | SPEED.mask());
         let (mode, level) = decode_nibble(self.nibble);
         self.channel.set(mode, level, now_t);
@@ -51,13 +52,13 @@ impl DwarfMotor {
         self.nibble
     }
 
-    pub fn advance_to(&mut self, now_t: u64) {
+    pub fn advance_to(&mut self, now_t: Tstates) {
         self.channel.advance_to(now_t);
     }
 
     /// [`DwarfMotor::advance_to`] for a robot's two motors at once, their PWM phases
     /// interleaved (see [`MotorChannel::advance_pair_to`]): the same result.
-    pub fn advance_pair_to(left: &mut DwarfMotor, right: &mut DwarfMotor, now_t: u64) {
+    pub fn advance_pair_to(left: &mut DwarfMotor, right: &mut DwarfMotor, now_t: Tstates) {
         MotorChannel::advance_pair_to(&mut left.channel, &mut right.channel, now_t);
     }
 

@@ -28,6 +28,7 @@ use crate::device::Device;
 use crate::error::PeripheralError;
 use crate::regs::RegisterBlock;
 use crate::rng;
+use crate::time::Tstates;
 use rand_pcg::Pcg32;
 
 /// The three sets, numbered as in CTRL.SET.
@@ -133,14 +134,14 @@ pub static REGISTERS: RegisterBlock = RegisterBlock {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PingRecord {
     pub set: SonarSet,
-    pub start_t: u64,
-    pub burst_end_t: u64,
+    pub start_t: Tstates,
+    pub burst_end_t: Tstates,
     pub hold_min: bool,
     /// Latched counter value (the time-out count on a time-out).
     pub count: u16,
     pub timed_out: bool,
     /// T-state at which DONE rises.
-    pub done_t: u64,
+    pub done_t: Tstates,
 }
 
 /// The controller.
@@ -150,7 +151,7 @@ pub struct Sonar {
     ctrl: u8,
     status: u8,
     range: u16,
-    now_t: u64,
+    now_t: Tstates,
     active: Option<PingRecord>,
     last: Option<PingRecord>,
     profiles: [EchoProfile; 3],
@@ -173,7 +174,7 @@ impl Sonar {
             ctrl: 0,
             status: 0,
             range: 0,
-            now_t: 0,
+            now_t: Tstates::ZERO,
             active: None,
             last: None,
             profiles: Default::default(),
@@ -199,7 +200,7 @@ impl Sonar {
     }
 
     /// Physical output: the set whose transmitter is bursting at `now_t`, if any.
-    pub fn transmitting(&self, now_t: u64) -> Option<SonarSet> {
+    pub fn transmitting(&self, now_t: Tstates) -> Option<SonarSet> {
         let p = self.active.as_ref()?;
         (p.start_t..p.burst_end_t).contains(&now_t).then_some(p.set)
     }
@@ -215,7 +216,7 @@ impl Sonar {
     }
 
     /// Whether a START written at `now_t` would start a ping (none under way by then).
-    pub fn can_start(&mut self, now_t: u64) -> bool {
+    pub fn can_start(&mut self, now_t: Tstates) -> bool {
         self.advance_to(now_t);
         self.active.is_none()
     }
@@ -233,7 +234,7 @@ impl Sonar {
         let (Some(p), Some(start_noise)) = (self.active.as_mut(), self.ping_noise.as_ref()) else {
             return Ok(0);
         };
-        let elapsed_us = (self.now_t - p.start_t) as f64 / crate::time::T_PER_US as f64;
+        let elapsed_us = (self.now_t - p.start_t).0 as f64 / crate::time::T_PER_US as f64;
         let k = p.set as usize;
         let before = self.profiles[k].echoes.len();
         // The comparator's own arrival time (`first_crossing`): a pulse adds nothing at or
@@ -256,7 +257,7 @@ impl Sonar {
         Ok(taken)
     }
 
-    fn start(&mut self, set: SonarSet, now_t: u64) {
+    fn start(&mut self, set: SonarSet, now_t: Tstates) {
         let hold_min = ctrl::HOLD_MIN.get(self.ctrl) == 1;
         let k = set as usize;
         self.ping_noise = Some(self.noise[k].clone());
@@ -281,7 +282,7 @@ impl Device for Sonar {
         &REGISTERS
     }
 
-    fn read(&mut self, offset: u8, now_t: u64) -> u8 {
+    fn read(&mut self, offset: u8, now_t: Tstates) -> u8 {
         self.advance_to(now_t);
         match offset {
             Self::CTRL => self.ctrl,
@@ -292,7 +293,7 @@ impl Device for Sonar {
         }
     }
 
-    fn write(&mut self, offset: u8, value: u8, now_t: u64) {
+    fn write(&mut self, offset: u8, value: u8, now_t: Tstates) {
         self.advance_to(now_t);
         let now_t = self.now_t;
         match offset {
@@ -309,7 +310,7 @@ impl Device for Sonar {
         }
     }
 
-    fn advance_to(&mut self, now_t: u64) {
+    fn advance_to(&mut self, now_t: Tstates) {
         self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         if let Some(p) = self.active.take_if(|p| p.done_t <= self.now_t) {
             self.ping_noise = None;
@@ -321,7 +322,7 @@ impl Device for Sonar {
         }
     }
 
-    fn next_event_t(&self) -> Option<u64> {
+    fn next_event_t(&self) -> Option<Tstates> {
         self.active.as_ref().map(|p| p.done_t)
     }
 
@@ -417,24 +418,24 @@ impl PingRecord {
     fn state(&self) -> crate::state::SonarPingState {
         crate::state::SonarPingState {
             set: self.set.state(),
-            start_t: self.start_t,
-            burst_end_t: self.burst_end_t,
+            start_t: self.start_t.0,
+            burst_end_t: self.burst_end_t.0,
             hold_min: self.hold_min,
             count: self.count,
             timed_out: self.timed_out,
-            done_t: self.done_t,
+            done_t: self.done_t.0,
         }
     }
 
     fn from_state(s: &crate::state::SonarPingState) -> Self {
         PingRecord {
             set: SonarSet::from_state(s.set),
-            start_t: s.start_t,
-            burst_end_t: s.burst_end_t,
+            start_t: Tstates(s.start_t),
+            burst_end_t: Tstates(s.burst_end_t),
             hold_min: s.hold_min,
             count: s.count,
             timed_out: s.timed_out,
-            done_t: s.done_t,
+            done_t: Tstates(s.done_t),
         }
     }
 }
@@ -447,7 +448,7 @@ impl Sonar {
             ctrl: self.ctrl,
             status: self.status,
             range: self.range,
-            now_t: self.now_t,
+            now_t: self.now_t.0,
             active: self.active.as_ref().map(PingRecord::state),
             last: self.last.as_ref().map(PingRecord::state),
             profiles: self.profiles.clone().map(|p| p.state()),
@@ -463,7 +464,7 @@ impl Sonar {
             ctrl: s.ctrl,
             status: s.status,
             range: s.range,
-            now_t: s.now_t,
+            now_t: Tstates(s.now_t),
             active: s.active.as_ref().map(PingRecord::from_state),
             last: s.last.as_ref().map(PingRecord::from_state),
             profiles: s.profiles.clone().map(|p| EchoProfile::from_state(&p)),
