@@ -271,6 +271,8 @@ pub struct Sim {
     links_by_tx: Vec<Vec<(usize, usize)>>,
     /// [`world::infrared::max_range_mm`] of the model it was computed for.
     ir_range: Option<(IrParams, f64)>,
+    /// `pings` by where they were sent, in crowds (none: try every ping; the same echoes).
+    ping_index: Option<crosstalk::PingIndex>,
 }
 
 /// Per robot, the links it transmits on as (receiver, index in `links`), sorted.
@@ -476,6 +478,7 @@ impl Sim {
             step_speeds: Vec::new(),
             links_by_tx: Vec::new(),
             ir_range: None,
+            ping_index: None,
         })
     }
 
@@ -504,6 +507,7 @@ impl Sim {
             step_speeds: Vec::new(),
             links_by_tx: Vec::new(),
             ir_range: None,
+            ping_index: None,
         }
     }
 
@@ -578,7 +582,7 @@ impl Sim {
                     sets,
                     &r.transducers,
                     &self.sonar_params,
-                    &self.pings,
+                    Heard { pings: &self.pings, index: self.ping_index.as_ref() },
                 );
                 let to = until.min(end);
                 let stopped = match &mut r.machine {
@@ -643,7 +647,7 @@ impl Sim {
         let world = &self.world;
         let grid = self.grid_live.then_some(&self.sensor_grid);
         let params = &self.sonar_params;
-        let heard = &self.pings;
+        let heard = Heard { pings: &self.pings, index: self.ping_index.as_ref() };
         let threads = self.options.threads.clamp(1, self.robots.len().max(1));
         if threads == 1 {
             for (i, r) in self.robots.iter_mut().enumerate() {
@@ -703,16 +707,20 @@ impl Sim {
                 .cmp(&(b.t0, b.robot, b.set))
                 .then(a.axis_rad.total_cmp(&b.axis_rad))
         });
-        self.deliver_late_pings();
+        let crowd = !self.all_pairs && self.world.robots.len() >= GRID_MIN_ROBOTS;
+        self.deliver_late_pings(crowd);
         self.pings.append(&mut self.new_pings);
+        self.ping_index = crowd.then(|| crosstalk::PingIndex::build(&self.pings));
     }
 
-    /// The quantum's new pings to every set still listening (robots in index order).
-    fn deliver_late_pings(&mut self) {
+    /// The quantum's new pings to every set still listening (robots in index order); in a
+    /// crowd the pings near each listener are looked up in an index (the same echoes).
+    fn deliver_late_pings(&mut self, crowd: bool) {
         if self.new_pings.is_empty() {
             return;
         }
-        let mut heard = Vec::new();
+        let index = crowd.then(|| crosstalk::PingIndex::build(&self.new_pings));
+        let (mut heard, mut near) = (Vec::new(), Vec::new());
         for (i, r) in self.robots.iter_mut().enumerate() {
             let Some((set, start)) = r.machine.listening() else { continue };
             let sets = r.machine.sonar_sets();
@@ -721,15 +729,28 @@ impl Sim {
                 continue;
             };
             let listener = listener_at(&self.world, i, set, tr, start.0);
+            match &index {
+                Some(ix) => ix.candidates(&listener, &self.sonar_params, &mut near),
+                None => {
+                    near.clear();
+                    near.extend(0..self.new_pings.len());
+                }
+            }
             // Its own earlier pings it heard from its start (they were known then).
-            let fresh: Vec<Ping> = self
-                .new_pings
+            let fresh = near
                 .iter()
-                .filter(|p| !(p.robot == i && p.t0 <= start.0))
-                .copied()
-                .collect();
+                .map(|&k| &self.new_pings[k])
+                .filter(|p| !(p.robot == i && p.t0 <= start.0));
             heard.clear();
-            crosstalk::add_heard(&self.world, &fresh, &listener, &self.sonar_params, &mut heard);
+            let grid = self.grid_live.then_some(&self.sensor_grid);
+            crosstalk::add_heard(
+                &self.world,
+                grid,
+                fresh,
+                &listener,
+                &self.sonar_params,
+                &mut heard,
+            );
             if !heard.is_empty() {
                 r.machine.hear_late(set, &to_profile(&heard).echoes);
             }
@@ -926,6 +947,13 @@ fn listener_at(
     }
 }
 
+/// The pings of earlier quanta, and their index in crowds.
+#[derive(Clone, Copy)]
+struct Heard<'a> {
+    pings: &'a [Ping],
+    index: Option<&'a crosstalk::PingIndex>,
+}
+
 /// What one robot's sensors see of the world during a quantum.
 struct WorldView<'a> {
     world: &'a World,
@@ -937,7 +965,7 @@ struct WorldView<'a> {
     transducers: &'a [Transducer],
     params: &'a SonarParams,
     /// Other robots' pings of earlier quanta (cross-talk).
-    heard: &'a [Ping],
+    heard: Heard<'a>,
     /// This robot's pings in this quantum.
     sent: Vec<Ping>,
     scratch: Vec<world::Echo>,
@@ -951,7 +979,7 @@ impl<'a> WorldView<'a> {
         sets: &'static [SonarSet],
         transducers: &'a [Transducer],
         params: &'a SonarParams,
-        heard: &'a [Ping],
+        heard: Heard<'a>,
     ) -> Self {
         WorldView {
             world,
@@ -975,9 +1003,25 @@ impl Surroundings for WorldView<'_> {
         let Some(tr) = self.transducers.get(k) else { return EchoProfile::none() };
         self.world.echo_profile_in(self.body, tr, self.params, self.grid, &mut self.scratch);
         let listener = listener_at(self.world, self.body, set, tr, t.0);
-        crosstalk::add_heard(self.world, self.heard, &listener, self.params, &mut self.scratch);
+        let (world, grid, params) = (self.world, self.grid, self.params);
+        match self.heard.index {
+            Some(index) => {
+                let mut near = Vec::new();
+                index.candidates(&listener, params, &mut near);
+                let pings = near.iter().map(|&k| &self.heard.pings[k]);
+                crosstalk::add_heard(world, grid, pings, &listener, params, &mut self.scratch);
+            }
+            None => crosstalk::add_heard(
+                world,
+                grid,
+                self.heard.pings,
+                &listener,
+                params,
+                &mut self.scratch,
+            ),
+        }
         // This robot's own pings of the quantum under way are known already.
-        crosstalk::add_heard(self.world, &self.sent, &listener, self.params, &mut self.scratch);
+        crosstalk::add_heard(world, grid, &self.sent, &listener, params, &mut self.scratch);
         to_profile(&self.scratch)
     }
 

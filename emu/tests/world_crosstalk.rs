@@ -2,7 +2,7 @@
 //! amplitude worked out by hand.
 
 use glam::DVec2;
-use robo80_emu::world::crosstalk::{add_direct_pulses, Ping, SOUND_MM_PER_T};
+use robo80_emu::world::crosstalk::{add_direct_pulses, add_heard, Listener, Ping, SOUND_MM_PER_T};
 use robo80_emu::world::{Arena, ArenaShape, Echo, SonarParams, World};
 use robo80_peripherals::sonar::SonarSet;
 
@@ -200,4 +200,141 @@ fn a_learning_robot_hears_a_ping_sent_while_it_listens_through_the_cpu() {
         "robot 1 latched count {c1} ({:.1} mm), the pulse arrives at {expected_mm:.1} mm (tick {first_tick})",
         c1 as f64 * 0.686
     );
+}
+
+/// Painted wall's specular amplitude factor `R e^(-g/2)`: R = sqrt(1 - 0.05), g = (2 k 30 um)^2.
+const PAINTED_SPECULAR: f64 = 0.973_738;
+
+/// The piston's one-way pattern `2 J1(ka sin phi) / (ka sin phi)`, `ka` from the -6 dB
+/// pulse-echo width (`2 J1(x)/x = 1/sqrt 2` at x = 1.61634), J1 by its series.
+fn piston(phi_rad: f64, beam_width_deg: f64) -> f64 {
+    let ka = 1.61634 / (beam_width_deg / 2.0).to_radians().sin();
+    let x = ka * phi_rad.sin();
+    let (mut term, q) = (x / 2.0, -(x * x) / 4.0);
+    let mut j1 = term;
+    for m in 1..14 {
+        term *= q / (m as f64 * (m + 1) as f64);
+        j1 += term;
+    }
+    2.0 * j1 / x
+}
+
+#[test]
+fn a_dwarfs_right_pair_hears_its_left_pairs_wall_echo() {
+    // A Dwarf at the origin facing +x, a painted flat wall 300 mm ahead of its pairs (x = 400).
+    // Its left pair (100, 35) looks 25 degrees left, its right pair (100, -35) 25 degrees
+    // right, both with 50 degree beams, both pinging at one T-state. The left transmitter's
+    // echo reaches the right receiver by the image source: the receiver mirrored in the wall
+    // is (700, -35), so the path is sqrt(600^2 + 70^2) = 604.07 mm, read as 302.035 mm. The
+    // specular point (400, 0) is 25 + atan(35/300) = 31.654 degrees off both axes:
+    // amplitude D(31.654)^2 * 0.97374 * 1000 / 604.07 * 10^(-1.3 * 0.60407 / 20) = 0.48555.
+    let w = World::new(
+        vec![Arena {
+            shape: ArenaShape::Rect {
+                centre: DVec2::new(-1600.0, 0.0),
+                size_mm: DVec2::new(4000.0, 4000.0),
+            },
+            wall_height_mm: 120.0,
+        }],
+        vec![],
+    );
+    let a = 25f64.to_radians();
+    let t0 = 200_000;
+    let left = Ping {
+        robot: 0,
+        set: SonarSet::FrontLeft,
+        t0,
+        origin: DVec2::new(100.0, 35.0),
+        axis_rad: a,
+        beam_width_deg: 50.0,
+    };
+    let right = Listener {
+        robot: 0,
+        set: SonarSet::FrontRight,
+        origin: DVec2::new(100.0, -35.0),
+        axis_rad: -a,
+        beam_width_deg: 50.0,
+        t_listen: t0,
+    };
+    let p = SonarParams::default();
+    let mut out = Vec::new();
+    add_heard(&w, None, &[left], &right, &p, &mut out);
+    let path_mm = (600.0f64.powi(2) + 70.0f64.powi(2)).sqrt();
+    let off = a + (35.0f64 / 300.0).atan();
+    let amp = piston(off, 50.0).powi(2) * PAINTED_SPECULAR * 1000.0 / path_mm
+        * 10f64.powf(-1.3 * path_mm / 1000.0 / 20.0);
+    assert!((amp - 0.48555).abs() < 1e-4, "hand value {amp}");
+    let e = out
+        .iter()
+        .find(|e| (e.range_mm - path_mm / 2.0).abs() < 0.3)
+        .unwrap_or_else(|| panic!("no echo at {:.3} mm: {out:?}", path_mm / 2.0));
+    assert!((e.amplitude / amp - 1.0).abs() < 0.02, "{e:?} against {amp}");
+    // Nothing louder comes before it (the wall's diffuse return is 30 dB down).
+    assert!(out.iter().all(|o| o.range_mm >= e.range_mm || o.amplitude < 0.1 * amp), "{out:?}");
+    // Its own ping is not heard this way (that is the pair's own profile), and a ping of
+    // the left pair that started 1 ms (8,000 T, 343 mm of path) before the right pair's
+    // is read 171.5 mm nearer.
+    out.clear();
+    let own = Ping { set: SonarSet::FrontRight, origin: right.origin, axis_rad: -a, ..left };
+    add_heard(&w, None, &[own], &right, &p, &mut out);
+    assert!(out.is_empty(), "{out:?}");
+    add_heard(&w, None, &[Ping { t0: t0 - 8_000, ..left }], &right, &p, &mut out);
+    let early = out.iter().find(|o| (o.range_mm - (path_mm - 343.0) / 2.0).abs() < 0.3);
+    assert!(early.is_some(), "{out:?}");
+}
+
+/// Two learning robots side by side, 200 mm apart, facing a painted wall 500 mm ahead of
+/// their forward sets, each running `roms/ping_once.asm`: (counts, ping starts).
+fn learners_side_by_side(mode_a: u8, mode_b: u8) -> ([u16; 2], [u64; 2]) {
+    use robo80_emu::scenario::Scenario;
+    use robo80_emu::sim::{Sim, SimOptions};
+    let rom = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/roms/ping_once.asm");
+    let toml = format!(
+        "seed = 9\nduration_s = 1.0\n[[arena]]\nshape = \"rect\"\nx_mm = -1400.0\ny_mm = 0.0\nsize_x_mm = 4000.0\nsize_y_mm = 4000.0\n\
+         [[robot]]\nkind = \"learning\"\nrom = {rom:?}\nmode = {mode_a}\nir_channel = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n\
+         [[robot]]\nkind = \"learning\"\nrom = {rom:?}\nmode = {mode_b}\nir_channel = 1\nx_mm = 0.0\ny_mm = 200.0\nheading_deg = 0.0\narena = 0\n"
+    );
+    let sc = Scenario::parse(&toml, "side.toml").unwrap();
+    let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
+    let mut t0 = [None, None];
+    while sim.now < robo80_emu::time::Tstates::from_ms(30) {
+        sim.step_quantum();
+        for p in &sim.pings {
+            t0[p.robot].get_or_insert(p.t0);
+        }
+    }
+    let count = |r: usize| {
+        assert_eq!(sim.robots[r].read_u16("pinged").map(|v| v & 0xFF), Some(1), "robot {r}");
+        sim.robots[r].read_u16("count").unwrap()
+    };
+    ([count(0), count(1)], [t0[0].unwrap(), t0[1].unwrap()])
+}
+
+#[test]
+fn a_learning_robot_hears_its_neighbours_wall_echo_through_the_cpu() {
+    // Robot 0 (A) pings at once, robot 1 (B), 200 mm to its left, about 1 ms later. A's
+    // transmitter (100, 0), B's receiver (100, 200), the wall at x = 600: B's image in the
+    // wall is (1100, 200), so A's wall echo reaches B over |A -> wall| + |wall -> B| =
+    // sqrt(1000^2 + 200^2) = 1019.80 mm, off the wall at (600, 100), 11.31 degrees off both
+    // axes (D^2 = 0.8034, 132 mV). B's timer started dt later, so it reads
+    // (1019.80 - c dt) / 2, about 338.5 mm: before its own wall echo at 500 mm.
+    let ([ca, cb], [ta, tb]) = learners_side_by_side(0, 1);
+    let dt = tb - ta;
+    assert!((7_500..8_500).contains(&dt), "the delay loop: {dt} T");
+    let path_mm = (1000.0f64.powi(2) + 200.0f64.powi(2)).sqrt();
+    let expected_mm = (path_mm - dt as f64 * SOUND_MM_PER_T) / 2.0;
+    // The first 32 T tick after the echo's arrival, or the next (its 20 us rise to 132 mV
+    // passes the 20 mV floor within 3.4 us); one tick either way for the ray fan's
+    // interpolation of the path (under 0.5 mm).
+    let arrival_t = path_mm / SOUND_MM_PER_T - dt as f64;
+    let first_tick = (arrival_t / 32.0).floor() as u16 + 1;
+    println!("dt {dt} T: A's wall echo at {expected_mm:.1} mm (tick {first_tick}); B latched {cb}, A {ca}");
+    assert!(
+        (first_tick - 1..=first_tick + 1).contains(&cb),
+        "B latched count {cb} ({:.1} mm), A's wall echo is at {expected_mm:.1} mm (tick {first_tick})",
+        cb as f64 * 0.686
+    );
+    // A hears its own wall echo first (B's ping's echo reaches it at (1019.8 + c dt) / 2,
+    // 681 mm): 500 mm, count 730 as for a lone wall (peripherals/tests/sonar.rs).
+    assert!((729..=731).contains(&ca), "A latched {ca} ({:.1} mm)", ca as f64 * 0.686);
 }

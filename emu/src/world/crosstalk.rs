@@ -18,10 +18,12 @@
 //! is tens of dB down; left out). So robots in the paper's two arenas do not hear each other;
 //! robots in one arena do.
 //!
-//! Not modelled: a foreign ping's echoes off walls (only the direct path), and a Dwarf's
-//! own second pair (its two pairs ping together and face 90 degrees apart: the direct path
-//! from one transmitter to the other receiver runs 135 degrees off both axes, where the beam
-//! is over 100 dB down; what is left is the echo of one pair's ping in the other, not done).
+//! Echoes: every ping in flight but the listener's own is also heard off the world
+//! ([`super::bistatic`]): other robots' pings off walls, obstacles and bodies, and the
+//! listener's own robot's other sets' pings (a Dwarf's two pairs ping together, so each pair
+//! hears the other's wall echo; a learning robot's previous set's far echoes reach the next
+//! set). Between two sets of one robot there is no direct path: they sit side by side on one
+//! face, 90-135 degrees off both axes, where the piston's pattern is tens of dB down.
 //!
 //! Lockstep: the robots run a quantum (0.4 ms) independently, so a ping a board announces
 //! ([`crate::board::Surroundings::ping`], at the ping's own T-state) is known to the others
@@ -45,8 +47,10 @@
 use glam::DVec2;
 use robo80_peripherals::sonar::SonarSet;
 
-use super::sonar::{beam_gain, Echo, SonarParams};
-use super::World;
+use super::bistatic::{add_bistatic, Placed};
+use super::grid::RobotGrid;
+use super::sonar::{beam_gain, Echo, SonarParams, WorldScene};
+use super::{Target, World};
 
 /// Speed of sound, mm per T-state (343 m/s, 8 MHz clock).
 pub const SOUND_MM_PER_T: f64 = 0.343 * 0.125;
@@ -94,21 +98,42 @@ pub fn clear_path(world: &World, a: DVec2, b: DVec2) -> bool {
         && world.obstacles.iter().all(|o| o.segment_span(a, b).is_none())
 }
 
-/// Appends to `out` what `listener` hears of `pings` other than its own: the direct pulses
-/// of other robots' transmitters, as echoes at their apparent range; then sorts `out`
-/// nearest first.
-pub fn add_heard(
+/// Appends to `out` what `listener` hears of `pings` other than its own, as echoes at their
+/// apparent range: the direct pulses of other robots' transmitters, and every ping's echoes
+/// off the world into its receiver ([`super::bistatic`]: other robots' pings, and its own
+/// robot's other sets' pings); then sorts `out` nearest first. `grid` holds the robots at
+/// their current poses, if given.
+pub fn add_heard<'p>(
     world: &World,
-    pings: &[Ping],
+    grid: Option<&RobotGrid>,
+    pings: impl IntoIterator<Item = &'p Ping>,
     listener: &Listener,
     params: &SonarParams,
     out: &mut Vec<Echo>,
 ) {
     let before = out.len();
-    for p in pings.iter().filter(|p| p.robot != listener.robot) {
-        if let Some(e) = direct_pulse(world, p, listener, params) {
-            out.push(e);
+    let rx = Placed {
+        origin: listener.origin,
+        axis_rad: listener.axis_rad,
+        beam_width_deg: listener.beam_width_deg,
+    };
+    let rx_scene = WorldScene { world, exclude: Some(listener.robot), grid };
+    for p in pings.into_iter().filter(|p| !listener.is_own(p)) {
+        let lead_mm = (p.t0 as f64 - listener.t_listen as f64) * SOUND_MM_PER_T;
+        // No path is shorter than the straight line: too far (or too late) to be heard.
+        if (listener.origin - p.origin).length() + lead_mm > 2.0 * params.max_range_mm {
+            continue;
         }
+        if p.robot != listener.robot {
+            if let Some(e) = direct_pulse(world, p, listener, params) {
+                out.push(e);
+            }
+        }
+        let tx =
+            Placed { origin: p.origin, axis_rad: p.axis_rad, beam_width_deg: p.beam_width_deg };
+        let tx_scene = WorldScene { world, exclude: Some(p.robot), grid };
+        let rx_body = (p.robot != listener.robot).then_some(Target::Robot(listener.robot));
+        add_bistatic(&tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
     }
     if out.len() > before {
         out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm));
@@ -138,7 +163,15 @@ pub fn add_direct_pulses(
         beam_width_deg,
         t_listen,
     };
-    add_heard(world, pings, &l, params, out);
+    let before = out.len();
+    for p in pings.iter().filter(|p| p.robot != l.robot) {
+        if let Some(e) = direct_pulse(world, p, &l, params) {
+            out.push(e);
+        }
+    }
+    if out.len() > before {
+        out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm));
+    }
 }
 
 /// Ping `p`'s pulse straight from its transmitter to the listener's receiver.
@@ -169,4 +202,60 @@ fn direct_pulse(world: &World, p: &Ping, l: &Listener, params: &SonarParams) -> 
 /// The unsigned angle (radians) between two vectors.
 fn angle_between(a: DVec2, b: DVec2) -> f64 {
     a.perp_dot(b).atan2(a.dot(b)).abs()
+}
+
+/// Pings by where they were sent, for crowds: the pings a listener can hear are looked up in
+/// the cells near it instead of tried one by one. An accelerator, not state: built from a
+/// ping list, it returns a superset of the pings [`add_heard`] keeps (no path is shorter
+/// than the straight line), in the list's order, so the echoes are the same bit for bit
+/// (tested against the plain list, `emu/tests/world_grid.rs`).
+#[derive(Debug, Clone, Default)]
+pub struct PingIndex {
+    cells: std::collections::BTreeMap<(i64, i64), Vec<u32>>,
+    oldest_t0: u64,
+}
+
+/// The index's cell (mm): about half the farthest a ping can be heard from (2.2 m).
+pub const PING_CELL_MM: f64 = 1000.0;
+
+fn ping_cell(at: DVec2) -> (i64, i64) {
+    ((at.x / PING_CELL_MM).floor() as i64, (at.y / PING_CELL_MM).floor() as i64)
+}
+
+impl PingIndex {
+    /// An index over `pings` (their positions in the slice).
+    pub fn build(pings: &[Ping]) -> Self {
+        let mut cells = std::collections::BTreeMap::<(i64, i64), Vec<u32>>::new();
+        for (k, p) in pings.iter().enumerate() {
+            cells.entry(ping_cell(p.origin)).or_default().push(k as u32);
+        }
+        let oldest_t0 = pings.iter().map(|p| p.t0).min().unwrap_or(0);
+        PingIndex { cells, oldest_t0 }
+    }
+
+    /// Positions (ascending) of every indexed ping `listener` might hear: those sent within
+    /// `2 max_range - lead` of its receiver, `lead` the oldest ping's start less its own.
+    pub fn candidates(&self, listener: &Listener, params: &SonarParams, out: &mut Vec<usize>) {
+        out.clear();
+        let lead_mm = (self.oldest_t0 as f64 - listener.t_listen as f64) * SOUND_MM_PER_T;
+        let reach_mm = 2.0 * params.max_range_mm - lead_mm;
+        if reach_mm.is_nan() || reach_mm <= 0.0 || self.cells.is_empty() {
+            return;
+        }
+        let (lo, hi) = (
+            ping_cell(listener.origin - DVec2::splat(reach_mm)),
+            ping_cell(listener.origin + DVec2::splat(reach_mm)),
+        );
+        if (hi.0 - lo.0 + 1).saturating_mul(hi.1 - lo.1 + 1) > self.cells.len() as i64 {
+            // A reach wider than the crowd: every ping.
+            self.cells.values().for_each(|v| out.extend(v.iter().map(|&k| k as usize)));
+        } else {
+            for x in lo.0..=hi.0 {
+                for (_, v) in self.cells.range((x, lo.1)..=(x, hi.1)) {
+                    out.extend(v.iter().map(|&k| k as usize));
+                }
+            }
+        }
+        out.sort_unstable();
+    }
 }

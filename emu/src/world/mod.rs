@@ -67,6 +67,7 @@
 //! - [`loss`]: the bursty Gilbert-Elliott loss process per link.
 
 pub mod arena;
+pub mod bistatic;
 pub mod contact;
 pub mod crosstalk;
 pub mod geometry;

@@ -351,7 +351,7 @@ pub const MIN_PATH_M: f64 = MIN_PATH_MM / 1000.0;
 /// Smallest ray-tube divergence `|dm/dphi|` (mm/rad) at a focus: the returning energy of
 /// the -6 dB lobe cannot land on less than the receiver's width, so
 /// `|dm/dphi| >= diameter / width` (with the 12.9 mm piston and 40 degree beam: 18.5 mm).
-fn min_divergence_mm(t: &Transducer) -> f64 {
+pub(crate) fn min_divergence_mm(t: &Transducer) -> f64 {
     t.diameter_mm() / t.beam_width_deg.to_radians()
 }
 
@@ -585,12 +585,12 @@ struct Bounce2 {
     phi_in: f64,
 }
 
-fn reflect(d: DVec2, n: DVec2) -> DVec2 {
+pub(crate) fn reflect(d: DVec2, n: DVec2) -> DVec2 {
     d - 2.0 * d.dot(n) * n
 }
 
 /// Normals of neighbouring rays closer than this belong to one smooth surface.
-const SMOOTH_COS: f64 = 0.866; // 30 degrees
+pub(crate) const SMOOTH_COS: f64 = 0.866; // 30 degrees
 
 /// The echo profile from a transducer at world `origin` with its axis at `axis_rad`.
 /// `out` is cleared and filled nearest first.
@@ -789,7 +789,7 @@ pub fn echo_profile<S: Scene + ?Sized>(
 
 /// Where between two samples a signed quantity crosses zero (0..1), if it does.
 /// Zero counts as positive, so a zero sample is one crossing, not two.
-fn crossing(a: f64, b: f64) -> Option<f64> {
+pub(crate) fn crossing(a: f64, b: f64) -> Option<f64> {
     ((a < 0.0) != (b < 0.0)).then(|| a / (a - b))
 }
 
