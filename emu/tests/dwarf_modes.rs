@@ -144,10 +144,13 @@ const AVOID_MAX_CONTACTS_PER_100_M: f64 = 10.0;
 const AVOID_MIN_COVERAGE: f64 = 0.5;
 
 /// What mode 0 reaches on every seed today, below the bar: the test holds these floors (a
-/// regression guard) and prints the bar's verdict seed by seed.
+/// regression guard) and prints the bar's verdict seed by seed. The coverage floor was 25 %
+/// until 5ec918f let each pair hear the other pair's and the other Dwarf's wall echoes
+/// (bistatic cross-talk, docs/hardware.md): seed 17 then visits 20 % (210 m, 1 contact), so
+/// the floor is 15 %, still below every seed (20-74 %), not the bar.
 const FLOOR_MIN_M: f64 = 200.0;
 const FLOOR_MAX_CONTACTS_PER_100_M: f64 = 30.0;
-const FLOOR_MIN_COVERAGE: f64 = 0.25;
+const FLOOR_MIN_COVERAGE: f64 = 0.15;
 
 #[test]
 fn avoid_mode_among_three_poles_and_a_second_dwarf() {
