@@ -179,7 +179,7 @@ const HALF: u64 = BIT_THIRDS / 2;
 /// A slot with no bit by 3/4 of its width reads as mark (carrier absent = idle line).
 const MARK_DEADLINE: u64 = BIT_THIRDS * 3 / 4;
 /// Bytes kept in the trace log.
-const RX_LOG_MAX: usize = 256;
+pub const RX_LOG_MAX: usize = 256;
 
 impl IrModem {
     pub const DATA: u8 = data::REG.offset;
