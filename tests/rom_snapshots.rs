@@ -20,9 +20,11 @@ fn the_learner_drives_and_learns_in_the_papers_arena() {
 
 #[test]
 fn a_dwarf_avoids_in_its_ellipse() {
+    // The ideal clock (phase 0, exact crystal) keeps the latches where a reader can check them
+    // by hand, at 200,000 k + 24,320 T; a drawn clock is tested in emu/tests/board_dwarf.rs.
     let text = "seed = 7\nduration_s = 2.0\n\n\
         [[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\nwall_height_mm = 120.0\n\n\
-        [[robot]]\nkind = \"dwarf\"\nrom = \"builtin:paper\"\nmode = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 30.0\narena = 0\n";
+        [[robot]]\nkind = \"dwarf\"\nrom = \"builtin:paper\"\nmode = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 30.0\narena = 0\nphase_t = 0\ncrystal_ppm = 0.0\n";
     let scenario = Scenario::parse(text, "dwarf.toml").unwrap();
     let rec = Recording {
         max_port_lines: 12,

@@ -36,6 +36,9 @@
 //! heading_deg = 0.0      # counter-clockwise from +x
 //! ir_channel = 0         # learning robots: 0 to 4 (220, 265, 310, 355, 400 kHz), unique
 //! arena = 0              # the arena it lives in
+//! # Dwarfs only, optional (drawn from the seed when absent, docs/hardware.md):
+//! # phase_t = 0          # T-states from the start to its first ping, 0 to 199,979
+//! # crystal_ppm = 0.0    # its crystal's frequency error, -100 to 100 ppm
 //!
 //! [infrared]             # optional: the bursty loss process of every link
 //! packet_loss = 0.10     # share of 230-bit packets lost to bursts (default: 0.10)
@@ -61,6 +64,7 @@ use crate::world::loss::PAPER_PACKET_BITS;
 use crate::world::{
     Arena, ArenaShape, Chassis, GilbertElliott, Material, Materials, Obstacle, Pose, World,
 };
+use robo80_peripherals::dwarf::{MAX_CRYSTAL_PPB, MAX_PHASE_T};
 
 /// The paper's set-up, as shipped.
 pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
@@ -231,6 +235,12 @@ pub struct RobotSpec {
     pub pose: Pose,
     /// Learning robots: 0 to 4. Dwarfs: none.
     pub ir_channel: Option<u8>,
+    /// A Dwarf's power-on phase, T-states from the start to its first ping (0 to
+    /// [`robo80_peripherals::dwarf::MAX_PHASE_T`]); none: drawn from the seed.
+    pub phase_t: Option<u64>,
+    /// A Dwarf's crystal error in parts per billion (the file's `crystal_ppm` x 1000, within
+    /// +/-100 ppm); none: drawn from the seed.
+    pub crystal_ppb: Option<i64>,
     pub arena: usize,
     /// Line of its `[[robot]]` header in the file (for messages).
     pub line: usize,
@@ -404,6 +414,8 @@ struct RawRobot {
     heading_deg: Spanned<f64>,
     ir_channel: Option<Spanned<i64>>,
     arena: Spanned<i64>,
+    phase_t: Option<Spanned<i64>>,
+    crystal_ppm: Option<Spanned<f64>>,
 }
 
 // ---- checks -------------------------------------------------------------------------------
@@ -699,6 +711,46 @@ impl Locator<'_> {
                 None => RomSource::File(PathBuf::from(s.get_ref())),
             },
         };
+        let dwarf_only = |key: &str, at: Range<usize>| {
+            self.at(
+                at,
+                format!(
+                    "`{key}` is a Dwarf's clock; a learning robot's pings are its firmware's: remove `{key}`"
+                ),
+            )
+        };
+        let phase_t = match (&r.phase_t, kind) {
+            (None, _) => None,
+            (Some(p), RobotKind::Learning) => return Err(dwarf_only("phase_t", p.span())),
+            (Some(p), RobotKind::Dwarf) => Some(
+                u64::try_from(*p.get_ref()).ok().filter(|p| *p <= MAX_PHASE_T).ok_or_else(|| {
+                    self.at(
+                        p.span(),
+                        format!(
+                            "phase_t {} is out of range: expected 0 to {MAX_PHASE_T} (T-states to the first ping, below one 25 ms cycle)",
+                            p.get_ref()
+                        ),
+                    )
+                })?,
+            ),
+        };
+        let crystal_ppb = match (&r.crystal_ppm, kind) {
+            (None, _) => None,
+            (Some(e), RobotKind::Learning) => return Err(dwarf_only("crystal_ppm", e.span())),
+            (Some(e), RobotKind::Dwarf) => {
+                let ppm = *e.get_ref();
+                if !(ppm.is_finite() && ppm.abs() <= MAX_CRYSTAL_PPB as f64 / 1000.0) {
+                    return Err(self.at(
+                        e.span(),
+                        format!(
+                            "crystal_ppm {ppm} is out of range: expected -{0} to {0} (parts per million)",
+                            MAX_CRYSTAL_PPB / 1000
+                        ),
+                    ));
+                }
+                Some((ppm * 1000.0).round() as i64)
+            }
+        };
         for (name, v) in [("x_mm", &r.x_mm), ("y_mm", &r.y_mm), ("heading_deg", &r.heading_deg)] {
             if !v.get_ref().is_finite() {
                 return Err(self.at(
@@ -717,6 +769,8 @@ impl Locator<'_> {
                 *r.heading_deg.get_ref(),
             ),
             ir_channel,
+            phase_t,
+            crystal_ppb,
             arena,
             line: self.line_of(&raw.span()),
         })
@@ -793,6 +847,8 @@ pub enum RobotField {
     Mode,
     IrChannel,
     Arena,
+    PhaseT,
+    CrystalPpm,
 }
 
 /// A scenario the builder refuses: which part, and why.
@@ -812,6 +868,8 @@ impl RobotSpec {
             mode: 0,
             pose,
             ir_channel: Some(ir_channel),
+            phase_t: None,
+            crystal_ppb: None,
             arena,
             line: 0,
         }
@@ -825,6 +883,8 @@ impl RobotSpec {
             mode: 0,
             pose,
             ir_channel: None,
+            phase_t: None,
+            crystal_ppb: None,
             arena,
             line: 0,
         }
@@ -985,6 +1045,24 @@ impl ScenarioBuilder {
                 }
                 (_, None) => {}
             }
+            if let Some(p) = spec.phase_t {
+                if spec.kind != RobotKind::Dwarf || p > MAX_PHASE_T {
+                    return fail(
+                        at(RobotField::PhaseT),
+                        format!("phase_t {p}: a Dwarf's phase is 0 to {MAX_PHASE_T} T; a learning robot has none"),
+                    );
+                }
+            }
+            if let Some(e) = spec.crystal_ppb {
+                if spec.kind != RobotKind::Dwarf || e.abs() > MAX_CRYSTAL_PPB {
+                    return fail(
+                        at(RobotField::CrystalPpm),
+                        format!(
+                            "crystal error {e} ppb: a Dwarf's is within +/-{MAX_CRYSTAL_PPB} ppb (100 ppm); a learning robot has none"
+                        ),
+                    );
+                }
+            }
             if spec.arena >= self.arenas.len() {
                 let have = match self.arenas.len() {
                     1 => "the file defines 1 arena (index 0)".to_string(),
@@ -1136,6 +1214,12 @@ impl Scenario {
                                 r.ir_channel.as_ref().map_or(r.kind.span(), |c| c.span())
                             }
                             RobotField::Arena => r.arena.span(),
+                            RobotField::PhaseT => {
+                                r.phase_t.as_ref().map_or(r.kind.span(), |p| p.span())
+                            }
+                            RobotField::CrystalPpm => {
+                                r.crystal_ppm.as_ref().map_or(r.kind.span(), |e| e.span())
+                            }
                         }
                     }
                 };

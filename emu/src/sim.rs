@@ -36,6 +36,7 @@ use crate::world::{
     self, GilbertElliott, IrParams, RobotGrid, SonarParams, Transducer, WheelSpeeds, World,
 };
 use rand_pcg::Pcg32;
+use robo80_peripherals::dwarf::DwarfClock;
 use robo80_peripherals::ir::IrBit;
 use robo80_peripherals::sonar::acoustics::{WALL_REF_MM, WALL_REF_MV};
 use robo80_peripherals::sonar::{Echo, EchoProfile, SonarSet};
@@ -419,7 +420,13 @@ impl Sim {
                     let (image, symbols) =
                         load_image(&spec.rom, BuiltinKind::Eeprom, i, spec.line)?;
                     let machine = Machine::Dwarf(Box::new(
-                        SevenDwarf::new(&image, spec.mode, seed).map_err(board)?,
+                        SevenDwarf::with_clock(
+                            &image,
+                            spec.mode,
+                            seed,
+                            DwarfClock::power_on(seed, spec.phase_t, spec.crystal_ppb),
+                        )
+                        .map_err(board)?,
                     ));
                     SimRobot {
                         name: format!("dwarf{i}"),

@@ -54,3 +54,52 @@ fn the_mode_switches_select_the_controller() {
 fn a_wrong_sized_image_is_an_error() {
     assert!(SevenDwarf::new(&[0; 255], 0, 1).is_err());
 }
+
+#[test]
+fn each_dwarf_of_a_scenario_gets_its_own_clock_from_the_seed() {
+    use robo80_emu::scenario::Scenario;
+    use robo80_emu::sim::{Machine, Sim, SimOptions};
+    use robo80_peripherals::dwarf::DwarfClock;
+    let toml = |seed: u64, second: &str| {
+        format!(
+            "seed = {seed}\nduration_s = 1.0\n[[arena]]\nshape = \"rect\"\nsize_x_mm = 4000.0\nsize_y_mm = 4000.0\n\
+             [[robot]]\nkind = \"dwarf\"\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n\
+             [[robot]]\nkind = \"dwarf\"\nx_mm = 800.0\ny_mm = 0.0\nheading_deg = 180.0\narena = 0\n{second}"
+        )
+    };
+    let clocks = |text: &str| -> (Vec<DwarfClock>, Vec<Vec<u64>>) {
+        let sc = Scenario::parse(text, "clocks.toml").unwrap();
+        let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
+        sim.run_until(Tstates::from_ms(300), |_| {});
+        sim.robots
+            .iter()
+            .map(|r| match &r.machine {
+                Machine::Dwarf(d) => (d.sonar.clock(), d.latches.iter().map(|l| l.t.0).collect()),
+                _ => unreachable!(),
+            })
+            .unzip()
+    };
+    // Same seed, same clocks and same latch instants; the two Dwarfs differ from each other.
+    let (a, la) = clocks(&toml(11, ""));
+    let (b, lb) = clocks(&toml(11, ""));
+    assert_eq!((&a, &la), (&b, &lb));
+    assert_ne!(a[0], a[1]);
+    // Each latch is at its clock's schedule (12 latches in 300 ms, the first within 28 ms).
+    for (c, l) in a.iter().zip(&la) {
+        assert!(c.phase_t < 200_000 && c.crystal_ppb.abs() <= 30_000, "{c:?}");
+        // 24,320 crystal ticks at +/-30 ppm: 24,320 / (1 -/+ 3e-5) = 24,320.73 .. 24,319.27.
+        assert!((24_319..=24_320).contains(&(l[0] - c.phase_t)), "{c:?} {}", l[0]);
+        assert_eq!(l[0], c.latch_t(0).0);
+        assert!((11..=12).contains(&l.len()), "{}", l.len());
+    }
+    // Another seed, other phases.
+    let (c, _) = clocks(&toml(12, ""));
+    assert_ne!(a[0].phase_t, c[0].phase_t);
+    assert_ne!(a[1].phase_t, c[1].phase_t);
+    // Keys set the clock; the other Dwarf keeps its draw.
+    let (d, ld) = clocks(&toml(11, "phase_t = 1000\ncrystal_ppm = 0.0\n"));
+    assert_eq!(d[1], DwarfClock { phase_t: 1000, crystal_ppb: 0 });
+    assert_eq!(d[0], a[0]);
+    // Ideal crystal, phase 1,000: latch k at 1,000 + 200,000 k + 24,320.
+    assert_eq!(ld[1][..3], [25_320, 225_320, 425_320]);
+}

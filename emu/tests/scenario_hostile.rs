@@ -112,6 +112,40 @@ fn nonsense_scenarios_are_refused_with_located_errors() {
 }
 
 #[test]
+fn a_dwarfs_clock_keys_are_bounded_located_and_for_dwarfs_only() {
+    let with = |keys: &str| format!("{HEAD}{ARENA}{ROBOT}{keys}");
+    let ok =
+        Scenario::parse(&with("phase_t = 199979\ncrystal_ppm = -12.3456\n"), "x.toml").unwrap();
+    // 12.3456 ppm is kept to the nearest ppb: 12,346.
+    assert_eq!((ok.robots[0].phase_t, ok.robots[0].crystal_ppb), (Some(199_979), Some(-12_346)));
+    let none = Scenario::parse(&with(""), "x.toml").unwrap();
+    assert_eq!((none.robots[0].phase_t, none.robots[0].crystal_ppb), (None, None));
+    for (keys, needle, says) in [
+        ("phase_t = 199980\n", "199980", "0 to 199979"),
+        ("phase_t = -1\n", "-1", "0 to 199979"),
+        ("crystal_ppm = 100.5\n", "100.5", "-100 to 100"),
+        ("crystal_ppm = nan\n", "nan", "-100 to 100"),
+    ] {
+        let text = with(keys);
+        let e = refused(&text);
+        assert!(e.message.contains(says), "{e}");
+        assert_eq!(e.line, line_of(&text, keys.trim_end()), "{e}");
+        assert_eq!(e.column, text.lines().nth(e.line - 1).unwrap().find(needle).unwrap() + 1);
+    }
+    let text = format!("{HEAD}{ARENA}[[robot]]\nkind = \"learning\"\nir_channel = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\nphase_t = 5\n");
+    let e = refused(&text);
+    assert!(e.message.contains("firmware"), "{e}");
+    assert_eq!(e.line, line_of(&text, "phase_t"), "{e}");
+    // The builder refuses what the loader refuses.
+    let spec = RobotSpec {
+        crystal_ppb: Some(100_001),
+        ..RobotSpec::dwarf(Pose::from_degrees(0.0, 0.0, 0.0), 0)
+    };
+    let e = ScenarioBuilder::new("b").arena(Arena::paper_ellipse(DVec2::ZERO)).robot(spec).build();
+    assert!(e.unwrap_err().message.contains("100 ppm"));
+}
+
+#[test]
 fn the_builder_takes_every_seed_and_checks_what_the_loader_checks() {
     let dwarf = |x: f64| RobotSpec::dwarf(Pose::from_degrees(x, 0.0, 0.0), 0);
     let sc = ScenarioBuilder::new("b")

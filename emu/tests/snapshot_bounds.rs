@@ -28,3 +28,25 @@ fn an_ir_byte_log_longer_than_the_receivers_256_bytes_is_refused() {
     let msg = load(&with_log(&base, 257)).expect_err("257 bytes are refused");
     assert!(msg.contains("sim.robots[0].board.learning.ir.rx_log: 257 bytes"), "{msg}");
 }
+
+/// The mixed scenario's robot 2 is a Seven Dwarf.
+const DWARF_CLOCK: &str = "/sim/robots/2/board/dwarf/sonar/clock";
+
+fn with_clock(base: &Value, phase_t: u64, crystal_ppb: i64) -> Value {
+    let mut doc = base.clone();
+    *doc.pointer_mut(DWARF_CLOCK).expect("robot 2 is a Dwarf with a clock") =
+        json!({"phase_t": phase_t, "crystal_ppb": crystal_ppb});
+    doc
+}
+
+#[test]
+fn a_dwarf_clock_out_of_its_bounds_is_refused_naming_the_field() {
+    let base = base_snapshot(300);
+    // +25 ppm: one cycle is floor(200,000 / 1.000025) = 199,995 T, so the phase is below it.
+    load(&with_clock(&base, 199_994, 25_000)).expect("a phase within one cycle loads");
+    let msg = load(&with_clock(&base, 199_995, 25_000)).expect_err("a phase of a whole cycle");
+    assert!(msg.contains("sim.robots[2].board.dwarf.sonar.clock.phase_t: 199995"), "{msg}");
+    load(&with_clock(&base, 0, -100_000)).expect("-100 ppm loads");
+    let msg = load(&with_clock(&base, 0, -100_001)).expect_err("beyond 100 ppm");
+    assert!(msg.contains("sim.robots[2].board.dwarf.sonar.clock.crystal_ppb: -100001"), "{msg}");
+}

@@ -91,8 +91,9 @@ fn the_receivers_beam_pattern_and_a_wall_between_count() {
 /// pair and robot 0's left pair face each other along one line, 400 mm apart: robot 0 at the
 /// origin heading 0 has its left pair at body (100, 35) looking `a` = DWARF_PAIR_AXIS_DEG to
 /// the left; robot 1, heading 180 + 2a degrees, has its right pair (body (100, -35), looking
-/// `a` to the right) 400 mm along that line, looking back along it.
-fn facing_dwarfs(second_mode: u8) -> robo80_emu::sim::Sim {
+/// `a` to the right) 400 mm along that line, looking back along it. Both crystals exact
+/// (`crystal_ppm = 0.0`); robot `i` pings first at `phases_t[i]`.
+fn facing_dwarfs(second_mode: u8, phases_t: [u64; 2]) -> robo80_emu::sim::Sim {
     use robo80_emu::scenario::Scenario;
     use robo80_emu::sim::{Sim, SimOptions};
     let a = robo80_emu::world::sonar::DWARF_PAIR_AXIS_DEG.to_radians();
@@ -102,8 +103,9 @@ fn facing_dwarfs(second_mode: u8) -> robo80_emu::sim::Sim {
     let (bx, by, heading_deg) = (b.x, b.y, heading.to_degrees());
     let toml = format!(
         "seed = 5\nduration_s = 1.0\n[[arena]]\nshape = \"rect\"\nsize_x_mm = 4000.0\nsize_y_mm = 4000.0\n\
-         [[robot]]\nkind = \"dwarf\"\nmode = 15\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n\
-         [[robot]]\nkind = \"dwarf\"\nmode = {second_mode}\nx_mm = {bx:?}\ny_mm = {by:?}\nheading_deg = {heading_deg:?}\narena = 0\n"
+         [[robot]]\nkind = \"dwarf\"\nmode = 15\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\nphase_t = {}\ncrystal_ppm = 0.0\n\
+         [[robot]]\nkind = \"dwarf\"\nmode = {second_mode}\nx_mm = {bx:?}\ny_mm = {by:?}\nheading_deg = {heading_deg:?}\narena = 0\nphase_t = {}\ncrystal_ppm = 0.0\n",
+        phases_t[0], phases_t[1]
     );
     let sc = Scenario::parse(&toml, "facing.toml").unwrap();
     let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
@@ -120,16 +122,50 @@ fn dwarf_ranges(sim: &robo80_emu::sim::Sim, r: usize) -> [Option<f64>; 2] {
 
 #[test]
 fn two_dwarfs_pinging_in_lockstep_hear_each_other() {
-    // Every Dwarf pings at the same T-states (c * 25 ms). Each pair then hears the other's
-    // pulse after the one-way flight, 400 mm / 0.343 mm/us = 1.166 ms, which its round-trip
-    // timer reads as 200 mm (range code 2: 150-219 mm), well before the echo of the other
-    // robot's body (about 400 mm, code 5).
-    let sim = facing_dwarfs(15);
+    // Both Dwarfs on the ideal clock ping at the same T-states (c * 25 ms). Each pair then
+    // hears the other's pulse after the one-way flight, 400 mm / 0.343 mm/us = 1.166 ms, which
+    // its round-trip timer reads as 200 mm (range code 2: 150-219 mm), well before the echo of
+    // the other robot's body (about 400 mm, code 5).
+    let sim = facing_dwarfs(15, [0, 0]);
     for (robot, pair) in [(0usize, 0usize), (1, 1)] {
         let r = dwarf_ranges(&sim, robot)[pair].expect("the facing pair hears something");
         // The latch follows the pulse's arrival by the front end's rise time: a few mm.
         assert!((200.0..215.0).contains(&r), "robot {robot} pair {pair}: {r} mm");
         assert_eq!(robo80_peripherals::dwarf::range_code(Some(r)), 2);
+    }
+}
+
+#[test]
+fn two_dwarfs_out_of_phase_hear_each_others_pulse_where_the_lead_puts_it() {
+    // Robot 1 pings 2,000 T (250 us, 85.75 mm of flight at 0.343 mm/us) after robot 0.
+    // Robot 0's window is open: robot 1's pulse arrives 250 us + 1.166 ms after robot 0's
+    // ping and reads (400 + 85.75) / 2 = 242.9 mm (code 3). Robot 1 is 250 us into its
+    // window when robot 0's pulse, 1.166 ms on its way, arrives: (400 - 85.75) / 2 =
+    // 157.1 mm (code 2). The latch follows the arrival by the rise: a few mm late.
+    let sim = facing_dwarfs(15, [0, 2_000]);
+    for (robot, pair, expected_mm) in [(0usize, 0usize, 242.875), (1, 1, 157.125)] {
+        let r = dwarf_ranges(&sim, robot)[pair].expect("the facing pair hears something");
+        assert!(
+            (expected_mm..expected_mm + 15.0).contains(&r),
+            "robot {robot} pair {pair}: {r} mm, the direct pulse at {expected_mm} mm"
+        );
+    }
+}
+
+#[test]
+fn two_dwarfs_whose_windows_do_not_overlap_hear_no_phantom() {
+    // Robot 1 pings half a cycle (100,000 T = 12.5 ms) after robot 0. Robot 1's pulse
+    // reaches robot 0 12.5 + 1.166 ms after robot 0's ping, long after its 3.04 ms window
+    // closed; robot 0's reaches robot 1 11.3 ms before robot 1's window opens. So neither
+    // facing pair hears the 200 mm phantom of lockstep (the test above, same geometry), nor
+    // any direct pulse: what is left is the other body's echo, from its front face, at least
+    // 400 cos 25 = 362.5 mm away (the face is turned 25 degrees from the line between the
+    // pairs) or nothing, when the turned face sends its specular echo past the pair.
+    let sim = facing_dwarfs(15, [0, 100_000]);
+    for (robot, pair) in [(0usize, 0usize), (1, 1)] {
+        let r = dwarf_ranges(&sim, robot)[pair];
+        println!("robot {robot} pair {pair}: {r:?} mm");
+        assert!(r.is_none_or(|r| r > 362.0), "robot {robot} pair {pair}: {r:?} mm");
     }
 }
 

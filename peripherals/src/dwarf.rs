@@ -8,9 +8,12 @@
 //! select switches produce another four bits ... used to address an EEPROM ... The sonar
 //! sensors and look up table are read forty times a second".
 //!
-//! Cycle (40 Hz = every 200,000 T = 25 ms): both pairs ping at `25 ms * c`; the comparators run
-//! for the 760-tick (3.04 ms, 521 mm) window; at `25 ms * c + 24,320 T` the 4 sensor bits are
-//! latched, which addresses the EEPROM, whose data the motor drivers latch at the same T-state.
+//! Cycle (40 Hz = every 200,000 ticks of the Dwarf's own 8 MHz crystal = 25 ms): both pairs
+//! ping at the cycle's start; the comparators run for the 760-tick (3.04 ms, 521 mm) window;
+//! 24,320 crystal ticks after the start the 4 sensor bits are latched, which addresses the
+//! EEPROM, whose data the motor drivers latch at the same T-state. Where those instants fall on
+//! the simulation's clock is the Dwarf's [`DwarfClock`]: its power-on phase and its crystal's
+//! frequency error.
 //!
 //! Range code (3 bits, 70 mm bins from 10 mm, 7 = nothing in range):
 //!
@@ -56,6 +59,127 @@ pub const DWARF_FRONT_END: FrontEnd = FrontEnd {
 /// T-state offset of the latch within a cycle: 760 x 32 = 24,320 T.
 pub const LATCH_OFFSET_T: Tstates =
     Tstates(DWARF_FRONT_END.timeout_ticks as u64 * DWARF_FRONT_END.tick_t);
+
+/// The largest crystal error a Dwarf's clock takes, in parts per billion (+/-100 ppm: an
+/// HC-49 crystal's +/-30 ppm tolerance at 25 C, +/-50 ppm over temperature and some years of
+/// ageing, all at their worst).
+pub const MAX_CRYSTAL_PPB: i64 = 100_000;
+
+/// The crystal error a Dwarf draws when none is given: uniform within +/-30 ppm, the 25 C
+/// tolerance of a 1997 HC-49/U 8 MHz crystal (docs/hardware.md, "Seven Dwarf").
+pub const DRAWN_CRYSTAL_PPB: i64 = 30_000;
+
+/// The largest power-on phase any allowed crystal error admits: one cycle at +100 ppm is
+/// floor(200,000 / 1.0001) = 199,980 T, so a phase is at most 199,979 T.
+pub const MAX_PHASE_T: u64 = 199_979;
+
+const PPB: u128 = 1_000_000_000;
+
+/// Where a Dwarf's cycles fall on the simulation's clock (docs/hardware.md, "Seven Dwarf").
+///
+/// The Dwarf counts ticks of its own crystal, `8 MHz x (1 + crystal_ppb / 10^9)`; its tick k
+/// happens at simulation T-state `phase_t + floor(k x 10^9 / (10^9 + crystal_ppb))`. Cycle n
+/// pings at its tick `200,000 n` and latches at tick `200,000 n + 24,320`. Exact integer
+/// arithmetic (u128): no drift from rounding, a pure function of the two numbers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct DwarfClock {
+    /// T-states from the simulation's start to the first ping (cycle 0).
+    pub phase_t: u64,
+    /// The crystal's frequency error, parts per billion (positive: fast).
+    pub crystal_ppb: i64,
+}
+
+impl Default for DwarfClock {
+    /// The ideal clock: first ping at T = 0, no crystal error (every Dwarf in lockstep).
+    fn default() -> Self {
+        DwarfClock { phase_t: 0, crystal_ppb: 0 }
+    }
+}
+
+impl DwarfClock {
+    /// The power-on clock of a Dwarf with `seed`, from its own stream
+    /// [`rng::DWARF_CLOCK`] (so no other stream moves): first the crystal error, uniform
+    /// within +/-[`DRAWN_CRYSTAL_PPB`], then the phase, uniform over one cycle of that
+    /// crystal. A value given (the scenario's `crystal_ppm`, `phase_t`) replaces its draw;
+    /// both numbers are drawn either way so one key does not move the other's draw.
+    pub fn power_on(seed: u64, phase_t: Option<u64>, crystal_ppb: Option<i64>) -> Self {
+        let mut rng = rng::stream(seed, rng::DWARF_CLOCK);
+        let (u_ppb, u_phase) = (rng::uniform01(&mut rng), rng::uniform01(&mut rng));
+        let span = 2 * DRAWN_CRYSTAL_PPB + 1;
+        let drawn_ppb = ((u_ppb * span as f64) as i64).min(span - 1) - DRAWN_CRYSTAL_PPB;
+        let crystal_ppb = crystal_ppb.unwrap_or(drawn_ppb).clamp(-MAX_CRYSTAL_PPB, MAX_CRYSTAL_PPB);
+        let period = DwarfClock { phase_t: 0, crystal_ppb }.period_floor_t();
+        let drawn_phase = ((u_phase * period as f64) as u64).min(period - 1);
+        DwarfClock { phase_t: phase_t.unwrap_or(drawn_phase).min(period - 1), crystal_ppb }
+    }
+
+    /// Why this clock cannot run, if it cannot, as (field, reason): the error beyond
+    /// +/-[`MAX_CRYSTAL_PPB`], or the phase not below one cycle of this crystal.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        if self.crystal_ppb.abs() > MAX_CRYSTAL_PPB {
+            return Err((
+                "crystal_ppb",
+                format!("{} is beyond +/-{MAX_CRYSTAL_PPB} (100 ppm)", self.crystal_ppb),
+            ));
+        }
+        let period = self.period_floor_t();
+        if self.phase_t >= period {
+            return Err((
+                "phase_t",
+                format!("{} is not below one cycle of this crystal, {period} T", self.phase_t),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The cycle's length in whole T-states (cycle 1's ping minus cycle 0's).
+    pub fn period_floor_t(&self) -> u64 {
+        (CYCLE_T.0 as u128 * PPB / self.den()) as u64
+    }
+
+    /// 10^9 + the error (the error clamped to its bounds: a positive denominator).
+    fn den(&self) -> u128 {
+        (PPB as i128 + self.crystal_ppb.clamp(-MAX_CRYSTAL_PPB, MAX_CRYSTAL_PPB) as i128) as u128
+    }
+
+    /// Simulation T-state of the Dwarf's crystal tick `k` (saturating at [`crate::time::MAX_T`]).
+    pub fn tick_t(&self, k: u64) -> Tstates {
+        let t = (k as u128 * PPB / self.den()).saturating_add(self.phase_t as u128);
+        Tstates(t.min(crate::time::MAX_T.0 as u128) as u64)
+    }
+
+    /// The last crystal tick at or before simulation T-state `t` (None before tick 0).
+    /// Tick k is at or before t when floor(k 10^9 / den) <= t - phase, that is when
+    /// k 10^9 < (t - phase + 1) den: k = floor(((t - phase + 1) den - 1) / 10^9).
+    pub fn last_tick_by(&self, t: Tstates) -> Option<u64> {
+        let u = t.0.checked_sub(self.phase_t)? as u128;
+        Some((((u + 1) * self.den() - 1) / PPB).min(u64::MAX as u128) as u64)
+    }
+
+    /// T-state of cycle `c`'s ping.
+    pub fn ping_t(&self, c: u64) -> Tstates {
+        self.tick_t(c.saturating_mul(CYCLE_T.0))
+    }
+
+    /// T-state of cycle `c`'s latch.
+    pub fn latch_t(&self, c: u64) -> Tstates {
+        self.tick_t(c.saturating_mul(CYCLE_T.0).saturating_add(LATCH_OFFSET_T.0))
+    }
+
+    /// The first cycle whose ping is at or after `t`.
+    pub fn first_ping_from(&self, t: Tstates) -> u64 {
+        match t.0.checked_sub(1).and_then(|before| self.last_tick_by(Tstates(before))) {
+            None => 0,
+            Some(k) => k / CYCLE_T.0 + 1,
+        }
+    }
+
+    /// The last cycle whose latch is at or before `t` (None before cycle 0's latch).
+    pub fn last_latch_by(&self, t: Tstates) -> Option<u64> {
+        let k = self.last_tick_by(t)?;
+        Some(k.checked_sub(LATCH_OFFSET_T.0)? / CYCLE_T.0)
+    }
+}
 
 /// The 3-bit range code for the nearest echo (`None` = nothing in range).
 pub fn range_code(range_mm: Option<f64>) -> u8 {
@@ -179,12 +303,19 @@ pub struct DwarfSonar {
     nibble: u8,
     ranges_mm: [Option<f64>; 2],
     now_t: Tstates,
+    clock: DwarfClock,
 }
 
 impl DwarfSonar {
-    /// Pairs with noise from streams `DWARF_SONAR_NOISE + k` of `seed`. Before the first latch
-    /// the sensor bits read 0b0111 (nothing in range).
+    /// Pairs with noise from streams `DWARF_SONAR_NOISE + k` of `seed`, on the ideal clock
+    /// (first ping at T = 0, no crystal error). Before the first latch the sensor bits read
+    /// 0b0111 (nothing in range).
     pub fn new(seed: u64) -> Self {
+        Self::with_clock(seed, DwarfClock::default())
+    }
+
+    /// Pairs as [`DwarfSonar::new`], cycling on `clock`.
+    pub fn with_clock(seed: u64, clock: DwarfClock) -> Self {
         DwarfSonar {
             profiles: Default::default(),
             noise: [0, 1].map(|k| rng::stream(seed, rng::DWARF_SONAR_NOISE + k)),
@@ -192,7 +323,18 @@ impl DwarfSonar {
             nibble: 0b0111,
             ranges_mm: [None, None],
             now_t: Tstates::ZERO,
+            clock,
         }
+    }
+
+    /// The clock the pairs cycle on.
+    pub fn clock(&self) -> DwarfClock {
+        self.clock
+    }
+
+    /// The next cycle whose latch has not happened.
+    pub fn cycle(&self) -> u64 {
+        self.cycle
     }
 
     /// Physical input for pair 0 (left) or 1 (right); other indices are ignored.
@@ -218,14 +360,9 @@ impl DwarfSonar {
         self.ranges_mm
     }
 
-    /// Latch T-state of cycle `c`.
-    pub fn latch_t(c: u64) -> Tstates {
-        CYCLE_T.saturating_mul(c).saturating_add(LATCH_OFFSET_T)
-    }
-
     /// T-state of the next latch.
     pub fn next_event_t(&self) -> Option<Tstates> {
-        Some(Self::latch_t(self.cycle))
+        Some(self.clock.latch_t(self.cycle))
     }
 
     /// Catch up to `now_t`; returns true when the nibble was latched at least once.
@@ -233,13 +370,10 @@ impl DwarfSonar {
         self.now_t = self.now_t.max(now_t.min(crate::time::MAX_T));
         let mut latched = false;
         // a long jump measures only the last cycle (the profiles did not change in between)
-        let last_due = self.now_t.checked_sub(LATCH_OFFSET_T).map(|t| t / CYCLE_T);
-        if let Some(last) = last_due {
-            if last >= self.cycle {
-                self.cycle = self.cycle.max(last);
-            }
+        if let Some(last) = self.clock.last_latch_by(self.now_t) {
+            self.cycle = self.cycle.max(last);
         }
-        while Self::latch_t(self.cycle) <= self.now_t {
+        while self.clock.latch_t(self.cycle) <= self.now_t {
             for k in 0..2 {
                 let ticks =
                     DWARF_FRONT_END.first_crossing(&self.profiles[k], false, &mut self.noise[k]);
@@ -263,6 +397,10 @@ impl DwarfSonar {
             nibble: self.nibble,
             ranges_mm: self.ranges_mm,
             now_t: self.now_t.0,
+            clock: crate::state::DwarfClockState {
+                phase_t: self.clock.phase_t,
+                crystal_ppb: self.clock.crystal_ppb,
+            },
         }
     }
 
@@ -275,6 +413,7 @@ impl DwarfSonar {
             nibble: s.nibble,
             ranges_mm: s.ranges_mm,
             now_t: Tstates(s.now_t),
+            clock: DwarfClock { phase_t: s.clock.phase_t, crystal_ppb: s.clock.crystal_ppb },
         }
     }
 }
@@ -327,6 +466,96 @@ mod tests {
         let e = Eeprom256::from_image(&img).unwrap();
         assert_eq!(e.read(0x39), 0x39);
         assert_eq!(Eeprom256::default().read(0), 0xFF);
+    }
+
+    #[test]
+    fn a_dwarf_clock_pings_and_latches_where_worked_by_hand() {
+        // Phase 12,345 T, crystal +25 ppm: tick k at 12,345 + floor(k / 1.000025).
+        let c = DwarfClock { phase_t: 12_345, crystal_ppb: 25_000 };
+        // Cycle 0: ping at tick 0 = 12,345; latch at tick 24,320: 24,320 / 1.000025 =
+        // 24,319.392, floor 24,319, + 12,345 = 36,664.
+        assert_eq!(c.ping_t(0), Tstates(12_345));
+        assert_eq!(c.latch_t(0), Tstates(36_664));
+        // Cycle 1: 200,000 / 1.000025 = 199,995.000125 -> 212,340; 224,320 / 1.000025 =
+        // 224,314.392 -> 236,659.
+        assert_eq!(c.ping_t(1), Tstates(212_340));
+        assert_eq!(c.latch_t(1), Tstates(236_659));
+        assert_eq!(c.period_floor_t(), 199_995);
+        // Cycle 48,000 (20 minutes): 9.6e9 / 1.000025 = 9.6e9 (1 - x + x^2 - x^3), x = 2.5e-5:
+        // 9.6e9 - 240,000 + 6 - 0.00015 = 9,599,760,005.99985 -> 9,599,772,350: 240,000 T
+        // (30 ms, 1.2 cycles) ahead of the ideal clock, 25 ppm of 1,200 s. Nothing lost to
+        // rounding on the way (a sum of rounded periods, 199,995 x 48,000, would be 6 T early).
+        assert_eq!(c.ping_t(48_000), Tstates(9_599_772_350));
+        // A slow crystal, -30 ppm, phase 0: 200,000 / 0.99997 = 200,006.00018 -> 200,006.
+        let slow = DwarfClock { phase_t: 0, crystal_ppb: -30_000 };
+        assert_eq!(slow.ping_t(1), Tstates(200_006));
+        // The ideal clock is the old lockstep schedule: c x 200,000 and + 24,320.
+        let ideal = DwarfClock::default();
+        assert_eq!((ideal.ping_t(7), ideal.latch_t(7)), (Tstates(1_400_000), Tstates(1_424_320)));
+        // The inverses agree with the schedule on both sides of every instant.
+        for clock in [c, slow, ideal] {
+            for n in [0, 1, 2, 47_999, 48_000] {
+                let (p, l) = (clock.ping_t(n), clock.latch_t(n));
+                assert_eq!(clock.first_ping_from(p), n);
+                assert_eq!(clock.first_ping_from(p + Tstates(1)), n + 1);
+                assert_eq!(clock.last_latch_by(l), Some(n));
+                assert_eq!(clock.last_latch_by(l - Tstates(1)), n.checked_sub(1));
+            }
+        }
+        assert_eq!(c.first_ping_from(Tstates(0)), 0);
+        assert_eq!(c.last_latch_by(Tstates(12_344)), None);
+        // The sensors latch on this clock.
+        let mut s = DwarfSonar::with_clock(3, c);
+        assert_eq!(s.next_event_t(), Some(Tstates(36_664)));
+        assert!(!s.advance_to(Tstates(36_663)));
+        assert!(s.advance_to(Tstates(36_664)));
+        assert_eq!(s.next_event_t(), Some(Tstates(236_659)));
+    }
+
+    #[test]
+    fn a_dwarf_clock_is_refused_out_of_its_bounds() {
+        assert!(DwarfClock { phase_t: 199_994, crystal_ppb: 25_000 }.check().is_ok());
+        // one cycle of this crystal is 199,995 T
+        let e = DwarfClock { phase_t: 199_995, crystal_ppb: 25_000 }.check().unwrap_err();
+        assert_eq!(e.0, "phase_t");
+        let e = DwarfClock { phase_t: 0, crystal_ppb: -100_001 }.check().unwrap_err();
+        assert_eq!(e.0, "crystal_ppb");
+        // MAX_PHASE_T is below one cycle at the fastest allowed crystal: 200,000 / 1.0001 =
+        // 199,980.002 -> 199,980.
+        let fastest = DwarfClock { phase_t: MAX_PHASE_T, crystal_ppb: MAX_CRYSTAL_PPB };
+        assert_eq!(fastest.period_floor_t(), 199_980);
+        assert!(fastest.check().is_ok());
+        // A hostile phase saturates, never overflows.
+        let far = DwarfClock { phase_t: u64::MAX, crystal_ppb: 0 };
+        assert!(far.check().is_err());
+        assert_eq!(far.ping_t(u64::MAX), crate::time::MAX_T);
+    }
+
+    #[test]
+    fn power_on_draws_are_repeatable_bounded_and_per_seed() {
+        assert_eq!(DwarfClock::power_on(11, None, None), DwarfClock::power_on(11, None, None));
+        // 2,000 seeds: the error uniform within +/-30 ppm (mean 0, standard deviation
+        // 30,000 / sqrt 3 = 17,321 ppb: the mean's standard error 387), the phase uniform
+        // over one cycle (mean 100,000 T, standard error 57,735 / sqrt 2,000 = 1,291).
+        let clocks: Vec<DwarfClock> =
+            (0..2000).map(|s| DwarfClock::power_on(s, None, None)).collect();
+        let phases: std::collections::BTreeSet<u64> = clocks.iter().map(|c| c.phase_t).collect();
+        assert!(phases.len() > 1990, "different seeds, different phases: {}", phases.len());
+        assert!(clocks.iter().all(|c| c.crystal_ppb.abs() <= 30_000 && c.check().is_ok()));
+        let mean_ppb = clocks.iter().map(|c| c.crystal_ppb as f64).sum::<f64>() / 2000.0;
+        let mean_phase = clocks.iter().map(|c| c.phase_t as f64).sum::<f64>() / 2000.0;
+        assert!(mean_ppb.abs() < 4.0 * 387.0, "{mean_ppb}");
+        assert!((mean_phase - 100_000.0).abs() < 4.0 * 1_291.0, "{mean_phase}");
+        assert!(clocks.iter().any(|c| c.crystal_ppb > 25_000));
+        assert!(clocks.iter().any(|c| c.crystal_ppb < -25_000));
+        // A given value replaces its own draw only.
+        let drawn = DwarfClock::power_on(5, None, None);
+        assert_eq!(DwarfClock::power_on(5, Some(7), None).crystal_ppb, drawn.crystal_ppb);
+        assert_eq!(DwarfClock::power_on(5, Some(7), None).phase_t, 7);
+        assert_eq!(DwarfClock::power_on(5, Some(0), Some(0)), DwarfClock::default());
+        // The draw uses its own stream: the pairs' noise is what it was.
+        let before = DwarfSonar::new(5).state().noise;
+        assert_eq!(DwarfSonar::with_clock(5, drawn).state().noise, before);
     }
 
     #[test]

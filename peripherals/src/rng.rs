@@ -15,6 +15,8 @@ pub const IR_BIT_ERRORS: u64 = 0x0300;
 pub const DWARF_SONAR_NOISE: u64 = 0x0400;
 /// The learning robot's SRAM contents at power-on.
 pub const SRAM_POWER_ON: u64 = 0x0500;
+/// A Seven Dwarf's clock: its crystal's error and its power-on phase (`dwarf::DwarfClock`).
+pub const DWARF_CLOCK: u64 = 0x0600;
 
 /// The generator for `stream` under `seed`.
 pub fn stream(seed: u64, stream: u64) -> Pcg32 {

@@ -364,4 +364,17 @@ pub struct DwarfSonarState {
     pub ranges_mm: [Option<f64>; 2],
     /// [T] the time the sensors have been advanced to
     pub now_t: u64,
+    /// [struct] where the Dwarf's cycles fall on the simulation's clock
+    pub clock: DwarfClockState,
+}
+
+/// A Dwarf's clock ([`crate::dwarf::DwarfClock`]): cycle n pings at
+/// `phase_t + floor(200,000 n x 10^9 / (10^9 + crystal_ppb))`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DwarfClockState {
+    /// [T] from the simulation's start to the first ping (below one cycle of this crystal)
+    pub phase_t: u64,
+    /// [ppb] the crystal's frequency error, parts per billion (-100,000 to 100,000)
+    pub crystal_ppb: i64,
 }

@@ -7,13 +7,16 @@
 //!   EEPROM data     D7..D4 left motor    | D3..D0 right motor  (DIR 1 = forward, SPEED 0..7)
 //! ```
 //!
-//! Timing (see [`robo80_peripherals::dwarf`]): cycle c pings both pairs at `c * 200,000 T`
-//! (25 ms), latches the sensor bits at `c * 200,000 + 24,320 T`, and the motor drivers take the
-//! EEPROM's output at the same T-state.
+//! Timing (see [`robo80_peripherals::dwarf`]): cycle c pings both pairs at the Dwarf's crystal
+//! tick `c * 200,000` (25 ms), latches the sensor bits at tick `c * 200,000 + 24,320`, and the
+//! motor drivers take the EEPROM's output at the same T-state. Where those ticks fall on the
+//! simulation's clock is the Dwarf's [`DwarfClock`] (power-on phase, crystal error).
 
 use super::{BoardError, Surroundings};
 use crate::time::Tstates;
-use robo80_peripherals::dwarf::{eeprom_address, split_motor_data, DwarfSonar, Eeprom256, CYCLE_T};
+use robo80_peripherals::dwarf::{
+    eeprom_address, split_motor_data, DwarfClock, DwarfSonar, Eeprom256,
+};
 use robo80_peripherals::motor::{DwarfMotor, MotorParams};
 use robo80_peripherals::sonar::SonarSet;
 
@@ -41,13 +44,25 @@ pub struct SevenDwarf {
 }
 
 impl SevenDwarf {
-    /// A Dwarf with EEPROM image `image` (exactly 256 bytes) and mode switches `mode`.
+    /// A Dwarf with EEPROM image `image` (exactly 256 bytes) and mode switches `mode`, on the
+    /// ideal clock (first ping at T = 0, no crystal error).
     pub fn new(image: &[u8], mode: u8, seed: u64) -> Result<Self, BoardError> {
+        Self::with_clock(image, mode, seed, DwarfClock::default())
+    }
+
+    /// A Dwarf as [`SevenDwarf::new`], its cycles on `clock` (the simulation gives each Dwarf
+    /// its own: [`DwarfClock::power_on`]).
+    pub fn with_clock(
+        image: &[u8],
+        mode: u8,
+        seed: u64,
+        clock: DwarfClock,
+    ) -> Result<Self, BoardError> {
         let eeprom = Eeprom256::from_image(image)
             .map_err(|_| BoardError::EepromSize { len: image.len() })?;
         Ok(SevenDwarf {
             eeprom,
-            sonar: DwarfSonar::new(seed),
+            sonar: DwarfSonar::with_clock(seed, clock),
             left: DwarfMotor::new(MotorParams::sample(seed, 0)),
             right: DwarfMotor::new(MotorParams::sample(seed, 1)),
             mode: mode & 0x0F,
@@ -70,6 +85,7 @@ impl SevenDwarf {
                 ),
             ));
         }
+        self.sonar.clock().check().map_err(|(field, why)| (format!("sonar.clock.{field}"), why))?;
         for (name, m) in [("left", &self.left), ("right", &self.right)] {
             super::check_motor(m.channel(), robo80_peripherals::motor::Pwm::DWARF)
                 .map_err(|why| (format!("{name}.channel"), why))?;
@@ -86,22 +102,27 @@ impl SevenDwarf {
     /// hear at the cycle's ping, the sensor bits and switches address the EEPROM, and the
     /// motors take its data.
     pub fn run_until<S: Surroundings>(&mut self, until: Tstates, env: &mut S) {
-        // Both pairs ping at every cycle start (c * CYCLE_T): tell the world in the call that
-        // covers that T-state, [now, until), so other robots hear the pings from then on
-        // (the echo profile is asked for at the latch, LATCH_OFFSET_T later, by when every
-        // robot's pings of that cycle are known: lockstep Dwarfs hear each other).
-        let mut ping_t = CYCLE_T.saturating_mul(self.now.div_ceil(CYCLE_T));
-        while ping_t < until {
+        // Both pairs ping at every cycle start: tell the world in the call that covers that
+        // T-state, [now, until), so other robots hear the pings from then on (the echo
+        // profile is asked for at the latch, LATCH_OFFSET_T later, by when every robot's pings
+        // sent before it are known).
+        let clock = self.sonar.clock();
+        let mut c = clock.first_ping_from(self.now);
+        loop {
+            let ping_t = clock.ping_t(c);
+            if ping_t >= until || ping_t >= robo80_peripherals::time::MAX_T {
+                break;
+            }
             for set in DWARF_SETS {
                 env.ping(set, ping_t);
             }
-            ping_t = ping_t.saturating_add(CYCLE_T);
+            c += 1;
         }
         while let Some(latch_t) = self.sonar.next_event_t() {
             if latch_t > until {
                 break;
             }
-            let ping_t = latch_t - latch_t % CYCLE_T;
+            let ping_t = clock.ping_t(self.sonar.cycle());
             for (pair, set) in DWARF_SETS.into_iter().enumerate() {
                 // An invalid profile from the world keeps the last one.
                 let _ = self.sonar.set_echo_profile(pair, env.echo_profile(set, ping_t));

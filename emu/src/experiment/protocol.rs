@@ -228,6 +228,8 @@ impl RunSpec {
                     mode: self.condition.switches(),
                     pose: Pose::from_degrees(x, y, heading_deg),
                     ir_channel: Some(i as u8),
+                    phase_t: None,
+                    crystal_ppb: None,
                     arena: i,
                     line: 0,
                 }

@@ -44,8 +44,9 @@ pub const FORMAT: &str = "robo80-snapshot";
 ///
 /// History: 1 = serde of the internal types (up to December 2026); 2 = this schema; 3 = a
 /// ping in flight names its set, the sonar keeps its listening set's noise at the ping's start
-/// (cross-talk heard while listening).
-pub const VERSION: u32 = 3;
+/// (cross-talk heard while listening); 4 = a Dwarf's sonar keeps its clock (power-on phase,
+/// crystal error).
+pub const VERSION: u32 = 4;
 
 #[derive(Deserialize)]
 struct Header {
@@ -150,7 +151,12 @@ fn check_device_clocks(s: &SimState) -> Result<(), String> {
                 late(format!("{at}.sonar.now_t"), d.sonar.now_t)?;
                 late(format!("{at}.left.channel.now_t"), d.left.channel.now_t)?;
                 late(format!("{at}.right.channel.now_t"), d.right.channel.now_t)?;
-                let cycles = limit / robo80_peripherals::dwarf::CYCLE_T.0 + 2;
+                let clock = robo80_peripherals::dwarf::DwarfClock {
+                    phase_t: d.sonar.clock.phase_t,
+                    crystal_ppb: d.sonar.clock.crystal_ppb,
+                };
+                clock.check().map_err(|(field, why)| format!("{at}.sonar.clock.{field}: {why}"))?;
+                let cycles = clock.last_latch_by(Tstates(limit)).unwrap_or(0) + 2;
                 if d.sonar.cycle > cycles {
                     return Err(format!(
                         "{at}.sonar.cycle: {} is beyond sim.now_t + {MAX_CLOCK_LEAD_T} T-states",
