@@ -55,6 +55,24 @@ fn motor_second(c: &mut Criterion) {
     });
 }
 
+/// The first second after a command, from rest: the motor settles (about 1.2 s to the bit),
+/// so the step memo misses nearly every step: what `motor_second` (settled, where the memo
+/// hits) costs without it, plus the memo's look-ups.
+fn motor_first_second(c: &mut Criterion) {
+    let mut fresh = MotorDriver::new(MotorParams::NOMINAL, MotorParams::NOMINAL);
+    fresh.write(MotorDriver::LEFT, 0x40 | 7, Tstates(0));
+    fresh.write(MotorDriver::RIGHT, 0x80 | 11, Tstates(0));
+    c.bench_function("motor driver, first 1 s from rest in 1 ms steps", |b| {
+        b.iter(|| {
+            let mut d = fresh.clone();
+            for k in 1..=1000 {
+                d.advance_to(Tstates(k * 8_000));
+            }
+            black_box(d.wheel_speeds_mm_s());
+        })
+    });
+}
+
 fn uart_byte(c: &mut Criterion) {
     let mut a = IrModem::new(0);
     let mut r = IrModem::new(0);
@@ -71,5 +89,5 @@ fn uart_byte(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, sonar_ping, dwarf_latch, motor_second, uart_byte);
+criterion_group!(benches, sonar_ping, dwarf_latch, motor_second, motor_first_second, uart_byte);
 criterion_main!(benches);

@@ -23,9 +23,47 @@
 //! Splitting a step into sub-steps therefore gives the same end pose (to rounding), which
 //! lets the world sub-step for collisions without changing the free trajectory.
 
+use std::cell::RefCell;
+
 use glam::DVec2;
 
 use super::geometry::Obb;
+
+/// `x.sin_cos()` for the last few headings asked, remembered: the very same values. A world
+/// step asks for the sine and cosine of each robot's heading about seven times (the contact
+/// search's footprints of this robot and the others, the arc's start, the sub-step's end pose,
+/// whose heading is the next step's start), and the sonar asks again; all but one per robot
+/// and step are the same few headings.
+pub fn heading_sin_cos(x: f64) -> (f64, f64) {
+    thread_local! {
+        static MEMO: RefCell<SinCosMemo> = const { RefCell::new(SinCosMemo::EMPTY) };
+    }
+    MEMO.with(|m| m.borrow_mut().sin_cos(x))
+}
+
+/// The memo behind [`heading_sin_cos`]: eight headings, the oldest replaced.
+struct SinCosMemo {
+    keys: [u64; 8],
+    values: [(f64, f64); 8],
+    next: usize,
+}
+
+impl SinCosMemo {
+    /// Every key +0.0, whose sine and cosine are exactly 0 and 1.
+    const EMPTY: SinCosMemo = SinCosMemo { keys: [0; 8], values: [(0.0, 1.0); 8], next: 0 };
+
+    fn sin_cos(&mut self, x: f64) -> (f64, f64) {
+        let key = x.to_bits();
+        if let Some(k) = self.keys.iter().position(|&k| k == key) {
+            return self.values[k];
+        }
+        let v = x.sin_cos();
+        self.keys[self.next] = key;
+        self.values[self.next] = v;
+        self.next = (self.next + 1) % self.keys.len();
+        v
+    }
+}
 
 /// A robot's pose in the world: rear-axle centre (mm) and heading (radians, CCW from +x).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -50,7 +88,9 @@ impl Pose {
 
     /// The unit vector the robot faces.
     pub fn forward(&self) -> DVec2 {
-        DVec2::from_angle(self.heading_rad)
+        // DVec2::from_angle's (cos, sin), remembered.
+        let (sin, cos) = heading_sin_cos(self.heading_rad);
+        DVec2::new(cos, sin)
     }
 
     /// A point given in the body frame, in world coordinates.
@@ -132,7 +172,10 @@ impl Chassis {
             (v * dt_s * mid.cos(), v * dt_s * mid.sin())
         } else {
             let r = v / omega;
-            (r * ((th + dth).sin() - th.sin()), -r * ((th + dth).cos() - th.cos()))
+            // The start heading's pair is the footprint's, the end's the next step's.
+            let (sin0, cos0) = heading_sin_cos(th);
+            let (sin1, cos1) = heading_sin_cos(th + dth);
+            (r * (sin1 - sin0), -r * (cos1 - cos0))
         };
         Pose { x_mm: pose.x_mm + dx, y_mm: pose.y_mm + dy, heading_rad: th + dth }
     }
@@ -171,5 +214,24 @@ impl Chassis {
     pub fn max_point_travel_mm(&self, w: WheelSpeeds, dt_s: f64) -> f64 {
         let (v, omega) = self.twist(w);
         (v.abs() + omega.abs() * self.reach_mm()) * dt_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The memo hands back `sin_cos` to the bit through hits and evictions (more headings than
+    /// it keeps, repeated, +0.0 and -0.0 apart: the empty slots' key is +0.0).
+    #[test]
+    fn the_heading_memo_returns_exactly_sin_cos() {
+        let xs = [0.0, -0.0, 0.5, 1.0, -2.5, 3.0, 0.5, 1e-300, 7.0, -7.0, 1.0, 0.25, 100.0, 0.0];
+        for _ in 0..3 {
+            for x in xs {
+                let (s, c) = heading_sin_cos(x);
+                let (s0, c0) = x.sin_cos();
+                assert_eq!((s.to_bits(), c.to_bits()), (s0.to_bits(), c0.to_bits()), "{x}");
+            }
+        }
     }
 }
