@@ -231,7 +231,7 @@ impl Z80 {
     /// T-states.
     pub fn step<B: Bus>(&mut self, bus: &mut B) -> u32 {
         let start = self.t;
-        let kind = self.step_inner(bus);
+        let kind = self.step_inner(bus, self.last_kind);
         self.last_kind = Some(kind);
         (self.t - start).0 as u32
     }
@@ -239,21 +239,26 @@ impl Z80 {
     /// Runs until the clock reaches `until` (the last instruction may end past it);
     /// [`Z80::last_step`] tells what the last of its steps did.
     pub fn run_until<B: Bus>(&mut self, bus: &mut B, until: Tstates) {
+        // What the last step did, kept in a local and stored once at the end: a store per
+        // instruction less (the step loop's state lives in memory, and this host does one
+        // store per cycle).
+        let mut last = self.last_kind;
         while self.t < until {
-            let kind = self.step_inner(bus);
-            self.last_kind = Some(kind);
+            last = Some(self.step_inner(bus, last));
         }
+        self.last_kind = last;
     }
 
     #[inline(always)]
-    fn step_inner<B: Bus>(&mut self, bus: &mut B) -> StepKind {
+    /// One step; `last` is what the previous step did ([`Z80::last_step`]).
+    fn step_inner<B: Bus>(&mut self, bus: &mut B, last: Option<StepKind>) -> StepKind {
         if self.pending_prefix != HL {
             return self.resume_prefixed(bus);
         }
         let sample = Tstates(self.t.0.saturating_sub(1));
         // Right after an NMI response the latched edge is dropped, not taken: it came during
         // the response (crate doc). Asked first, so a bus without /NMI pays nothing.
-        if bus.nmi_edge(sample) && self.last_kind != Some(StepKind::Nmi) {
+        if bus.nmi_edge(sample) && last != Some(StepKind::Nmi) {
             self.accept_nmi(bus);
             return StepKind::Nmi;
         }
