@@ -231,49 +231,56 @@ impl Z80 {
     /// T-states.
     pub fn step<B: Bus>(&mut self, bus: &mut B) -> u32 {
         let start = self.t;
-        let kind = self.step_inner(bus, self.last_kind);
+        let (kind, last_q) = self.step_inner(bus, self.last_kind);
         self.last_kind = Some(kind);
+        self.last_q = last_q;
         (self.t - start).0 as u32
     }
 
     /// Runs until the clock reaches `until` (the last instruction may end past it);
     /// [`Z80::last_step`] tells what the last of its steps did.
+    #[inline(always)]
     pub fn run_until<B: Bus>(&mut self, bus: &mut B, until: Tstates) {
-        // What the last step did, kept in a local and stored once at the end: a store per
-        // instruction less (the step loop's state lives in memory, and this host does one
-        // store per cycle).
-        let mut last = self.last_kind;
+        // What the last step did and Q of the instruction before it, kept in locals and
+        // stored once at the end: two stores per instruction less (the step loop's state
+        // lives in memory, and this host does one store per cycle).
+        let (mut last, mut last_q) = (self.last_kind, self.last_q);
         while self.t < until {
-            last = Some(self.step_inner(bus, last));
+            let (kind, q) = self.step_inner(bus, last);
+            last = Some(kind);
+            last_q = q;
         }
         self.last_kind = last;
+        self.last_q = last_q;
     }
 
     #[inline(always)]
-    /// One step; `last` is what the previous step did ([`Z80::last_step`]).
-    fn step_inner<B: Bus>(&mut self, bus: &mut B, last: Option<StepKind>) -> StepKind {
+    /// One step; `last` is what the previous step did ([`Z80::last_step`]). Returns what
+    /// this step did and Q of the previous instruction, which the caller stores in
+    /// `last_q` (the step stores it there itself only where SCF and CCF read it).
+    fn step_inner<B: Bus>(&mut self, bus: &mut B, last: Option<StepKind>) -> (StepKind, u8) {
         if self.pending_prefix != HL {
-            return self.resume_prefixed(bus);
+            return (self.resume_prefixed(bus), self.last_q);
         }
         let sample = Tstates(self.t.0.saturating_sub(1));
         // Right after an NMI response the latched edge is dropped, not taken: it came during
         // the response (crate doc). Asked first, so a bus without /NMI pays nothing.
         if bus.nmi_edge(sample) && last != Some(StepKind::Nmi) {
             self.accept_nmi(bus);
-            return StepKind::Nmi;
+            return (StepKind::Nmi, self.last_q);
         }
         if self.regs.iff1 && !(self.regs.ei | self.regs.reti_delay) && bus.int_line(sample) {
             self.accept_int(bus);
-            return StepKind::Interrupt;
+            return (StepKind::Interrupt, self.last_q);
         }
-        self.begin_instruction();
+        let last_q = self.begin_instruction();
         if self.regs.halted {
             // HALT: an opcode fetch at PC whose byte is ignored; PC does not move.
             self.m1_at(bus, self.regs.pc);
-            return StepKind::Halted;
+            return (StepKind::Halted, last_q);
         }
         let op = self.m1(bus);
-        self.dispatch(bus, op)
+        (self.dispatch(bus, op, last_q), last_q)
     }
 
     /// The step after a DD/FD prefix that was followed by another one.
@@ -281,7 +288,7 @@ impl Z80 {
     fn resume_prefixed<B: Bus>(&mut self, bus: &mut B) -> StepKind {
         let pending = self.pending_prefix;
         self.pending_prefix = HL;
-        self.begin_instruction();
+        self.last_q = self.begin_instruction();
         if pending & IM0_PREFIX != 0 {
             let kind = self.run_prefixed(&mut Im0Response(bus), pending & !IM0_PREFIX);
             self.mark_im0_prefix();
@@ -305,8 +312,20 @@ impl Z80 {
     /// prefixes and one out-of-line `exec` call, this took the core race from 0.91x to 1.09x
     /// z80emu (all programs; see the commit that made it).
     #[inline(always)]
-    fn dispatch<B: Bus>(&mut self, bus: &mut B, op: u8) -> StepKind {
-        per_opcode!(op, |n| match n {
+    fn dispatch<B: Bus>(&mut self, bus: &mut B, op: u8, last_q: u8) -> StepKind {
+        per_opcode!(op, |n| {
+            // Q of the previous instruction goes where SCF and CCF (also after DD/FD) read it.
+            if matches!(n, 0x37 | 0x3F | 0xDD | 0xFD) {
+                self.last_q = last_q;
+            }
+            self.dispatch_opcode(bus, n)
+        })
+    }
+
+    /// The arm of [`Z80::dispatch`] for the constant `n`.
+    #[inline(always)]
+    fn dispatch_opcode<B: Bus>(&mut self, bus: &mut B, n: u8) -> StepKind {
+        match n {
             0xDD => self.run_prefixed(bus, IX),
             0xFD => self.run_prefixed(bus, IY),
             0xCB => {
@@ -321,7 +340,7 @@ impl Z80 {
                 self.exec_decoded::<HL, B>(bus, n);
                 StepKind::Instruction
             }
-        })
+        }
     }
 
     /// After a DD/FD prefix: fetch the opcode and run it with HL replaced by IX or IY.
@@ -358,8 +377,10 @@ impl Z80 {
     }
 
     /// Per-instruction bookkeeping of the hidden state: EI delay, the LD A,I flag, Q.
+    /// Returns Q of the previous instruction (for `last_q`).
     #[inline(always)]
-    fn begin_instruction(&mut self) {
+    #[must_use]
+    fn begin_instruction(&mut self) -> u8 {
         // Mostly all false already: tested rather than stored (the host CPU does one store
         // per cycle on this machine, two loads).
         if self.regs.ei | self.regs.reti_delay | self.regs.p {
@@ -367,8 +388,9 @@ impl Z80 {
             self.regs.reti_delay = false;
             self.regs.p = false;
         }
-        self.last_q = self.regs.q;
+        let last_q = self.regs.q;
         self.regs.q = 0;
+        last_q
     }
 
     /// Maskable interrupt acceptance in the current mode.
@@ -385,7 +407,7 @@ impl Z80 {
                 // M1 with IORQ and two automatic wait states (6 T), then the instruction the
                 // device supplies: RST n adds 1 + 3 + 3 for 13 in all.
                 let op = self.int_ack_cycle(bus, 6);
-                self.dispatch(&mut Im0Response(bus), op);
+                self.dispatch(&mut Im0Response(bus), op, self.last_q);
                 self.mark_im0_prefix();
             }
             1 => {
