@@ -5,9 +5,10 @@
 //! 1. every robot's electronics run to the quantum's end; a sonar ping asks the world, at the
 //!    ping's own T-state, what the set hears from the robot's pose at the quantum's start
 //!    (robots move at most 0.4 mm in a quantum), with the direct pulses of other robots'
-//!    pings of earlier quanta in it (cross-talk, [`crate::world::crosstalk`], which states the
-//!    lockstep's latency bound); when the quantum ends its pings reach the sets still
-//!    listening;
+//!    pings of earlier quanta in it (cross-talk, [`crate::world::crosstalk`]); when the
+//!    quantum ends its pings reach the sets still listening. Robots near each other (within
+//!    one quantum's flight, [`NEAR_MM`]) run their quantum again, from a copy, knowing the
+//!    pings of this quantum that reach them before it ends ([`QuantumRun::run`]);
 //! 2. the infrared bits each transmitter keyed in the quantum go to every robot whose
 //!    receiver hears it (clear line of sight, carrier above the squelch:
 //!    [`crate::world::infrared`], "Range"), each through its link's error process (the geometry's DPSK bit error
@@ -20,9 +21,9 @@
 //!    traction), so a robot pushing a wall has slipping or stalled wheels and a raised motor
 //!    current. Each contact that begins is a collision event with its point and normal speed.
 //!
-//! The robots are independent within a quantum (they share nothing but the world, which only
-//! the third phase changes), so phase 1 may run on several threads; the results are the same
-//! bit for bit whatever the thread count.
+//! The robots are independent within a quantum but for near robots' pings (they share the
+//! world, which only the third phase changes), so phase 1 may run on several threads; the
+//! results are the same bit for bit whatever the thread count and the robots' order.
 //!
 //! Randomness: each robot's devices have their own streams (from the scenario seed and the
 //! robot's index), and each link has its own; adding a robot does not shift anyone's stream.
@@ -35,6 +36,7 @@ use crate::world::crosstalk::{self, Ping};
 use crate::world::{
     self, GilbertElliott, IrParams, RobotGrid, SonarParams, Transducer, WheelSpeeds, World,
 };
+use glam::DVec2;
 use rand_pcg::Pcg32;
 use robo80_peripherals::dwarf::DwarfClock;
 use robo80_peripherals::ir::IrBit;
@@ -274,6 +276,95 @@ pub struct Sim {
     ir_range: Option<(IrParams, f64)>,
     /// `pings` by where they were sent, in crowds (none: try every ping; the same echoes).
     ping_index: Option<crosstalk::PingIndex>,
+    /// The quantum's near field (who can hear whom within it), made when it begins.
+    near: NearField,
+    /// Per robot, the other robots' pings of the open quantum its state has already been run
+    /// with (a probed robot: [`Sim::run_probed`] looks the quantum ahead); none: nothing.
+    known: Vec<Option<Vec<Ping>>>,
+}
+
+/// The most a board's run ends past the `until` it was run to: a CPU's last step (one
+/// instruction, prefix or interrupt response) is at most 23 T; the Dwarf stops exactly.
+pub const MAX_OVERSHOOT_T: u64 = 32;
+
+/// The farthest a pulse sent in a quantum flies before any board's time at that quantum's
+/// end: (3,200 + 32) T x 0.0429 mm/T = 138.6 mm. Robots whose transducers are closer than
+/// this can hear each other within the quantum (see [`NearField`]).
+pub const NEAR_MM: f64 = (QUANTUM_T + MAX_OVERSHOOT_T) as f64 * crosstalk::SOUND_MM_PER_T;
+
+/// Who can hear whom within one quantum. Poses hold still while the electronics run, so
+/// every transducer's place is fixed for the quantum; a robot is *near* when another robot
+/// has a transducer within [`NEAR_MM`] (plus 1 mm for rounding) of one of its own. A pulse
+/// from a far robot's ping of this quantum, direct or off anything (no path is shorter than
+/// the straight line), reaches it after its board's time at the quantum's end, where the
+/// late delivery hears it exactly; a near robot's quantum is run knowing the pings that can
+/// reach it sooner ([`NearField::early`], [`Sim::run_machines`]). Derived, never saved.
+#[derive(Clone, Debug, Default)]
+struct NearField {
+    /// Per robot, its transducers' places (world, mm), in the order of its sets.
+    ears: Vec<Vec<DVec2>>,
+    near: Vec<bool>,
+}
+
+impl NearField {
+    /// The field of `robots` at the world's poses; `grid` (the sensors' grid, when live)
+    /// only finds candidates faster: the same field.
+    fn build(world: &World, robots: &[SimRobot], grid: Option<&RobotGrid>) -> NearField {
+        let ears: Vec<Vec<DVec2>> = robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let pose = world.robots[i].pose;
+                r.transducers.iter().map(|t| pose.to_world(t.position_mm)).collect()
+            })
+            .collect();
+        let reach = NEAR_MM + 1.0;
+        let close = |i: usize, j: usize| {
+            j != i
+                && ears[i]
+                    .iter()
+                    .any(|a| ears[j].iter().any(|b| (*a - *b).length_squared() <= reach * reach))
+        };
+        let mut cand = Vec::new();
+        let near = (0..robots.len())
+            .map(|i| match grid {
+                Some(g) => ears[i].iter().any(|&e| {
+                    // A transducer lies within its body's bounding circle.
+                    g.near(e, reach + 2.0 * g.max_radius_mm(), &mut cand);
+                    cand.iter().any(|&j| close(i, j))
+                }),
+                None => (0..robots.len()).any(|j| close(i, j)),
+            })
+            .collect();
+        NearField { ears, near }
+    }
+
+    fn is_near(&self, i: usize) -> bool {
+        self.near.get(i).copied().unwrap_or(false)
+    }
+
+    /// Whether ping `p` of another robot can reach robot `i`'s transducers by `end` plus
+    /// [`MAX_OVERSHOOT_T`], i.e. possibly before `i`'s board time at the quantum's end.
+    fn early(&self, i: usize, p: &Ping, end: Tstates) -> bool {
+        if p.robot == i || !self.is_near(i) {
+            return false;
+        }
+        let d_mm =
+            self.ears[i].iter().map(|e| (*e - p.origin).length()).fold(f64::INFINITY, f64::min);
+        p.t0 as f64 + d_mm / crosstalk::SOUND_MM_PER_T <= (end.0 + MAX_OVERSHOOT_T) as f64
+    }
+
+    /// The pings of `pings` (sorted) robot `i` must know from the quantum's start.
+    fn known_for(&self, i: usize, pings: &[Ping], end: Tstates) -> Vec<Ping> {
+        pings.iter().filter(|p| self.early(i, p, end)).copied().collect()
+    }
+}
+
+/// The quantum's pings in one order whatever order the robots ran in.
+fn sort_pings(pings: &mut [Ping]) {
+    pings.sort_by(|a, b| {
+        (a.t0, a.robot, a.set).cmp(&(b.t0, b.robot, b.set)).then(a.axis_rad.total_cmp(&b.axis_rad))
+    });
 }
 
 /// Per robot, the links it transmits on as (receiver, index in `links`), sorted.
@@ -486,6 +577,8 @@ impl Sim {
             links_by_tx: Vec::new(),
             ir_range: None,
             ping_index: None,
+            near: NearField::default(),
+            known: Vec::new(),
         })
     }
 
@@ -515,6 +608,8 @@ impl Sim {
             links_by_tx: Vec::new(),
             ir_range: None,
             ping_index: None,
+            near: NearField::default(),
+            known: Vec::new(),
         }
     }
 
@@ -550,6 +645,10 @@ impl Sim {
         if self.grid_live {
             self.sensor_grid.rebuild(&self.world.robots, 0.0);
         }
+        let grid = self.grid_live.then_some(&self.sensor_grid);
+        self.near = NearField::build(&self.world, &self.robots, grid);
+        self.known.clear();
+        self.known.resize(self.robots.len(), None);
         end
     }
 
@@ -578,8 +677,12 @@ impl Sim {
                 return Stopped::Time;
             }
             let end = self.begin_quantum();
+            if self.near.is_near(robot) && self.known.get(robot).is_some_and(Option::is_none) {
+                self.look_ahead(robot, end);
+            }
             let world = &self.world;
             let grid = self.grid_live.then_some(&self.sensor_grid);
+            let known = self.known.get(robot).and_then(Option::as_deref).unwrap_or(&[]);
             if let Some(r) = self.robots.get_mut(robot) {
                 let sets = r.machine.sonar_sets();
                 let mut view = WorldView::new(
@@ -590,6 +693,7 @@ impl Sim {
                     &r.transducers,
                     &self.sonar_params,
                     Heard { pings: &self.pings, index: self.ping_index.as_ref() },
+                    known,
                 );
                 let to = until.min(end);
                 let stopped = match &mut r.machine {
@@ -619,6 +723,7 @@ impl Sim {
     fn end_quantum(&mut self, end: Tstates) {
         self.open_quantum_end = None;
         self.commit_pings(end);
+        self.known.clear();
         self.exchange_ir(end);
         let mut speeds = std::mem::take(&mut self.step_speeds);
         speeds.clear();
@@ -650,51 +755,66 @@ impl Sim {
         self.now = end;
     }
 
+    /// Phase 1: every robot's electronics to `end`, knowing the pings of other robots of this
+    /// quantum that can reach them before then ([`QuantumRun::run`]).
     fn run_machines(&mut self, end: Tstates) {
-        let world = &self.world;
-        let grid = self.grid_live.then_some(&self.sensor_grid);
-        let params = &self.sonar_params;
-        let heard = Heard { pings: &self.pings, index: self.ping_index.as_ref() };
-        let threads = self.options.threads.clamp(1, self.robots.len().max(1));
-        if threads == 1 {
-            for (i, r) in self.robots.iter_mut().enumerate() {
-                let sets = r.machine.sonar_sets();
-                let mut view = WorldView::new(world, grid, i, sets, &r.transducers, params, heard);
-                r.machine.run_until(end, &mut view);
-                self.new_pings.append(&mut view.sent);
-            }
-            return;
+        let start_known = self.start_known();
+        let q = QuantumRun {
+            world: &self.world,
+            grid: self.grid_live.then_some(&self.sensor_grid),
+            params: &self.sonar_params,
+            heard: Heard { pings: &self.pings, index: self.ping_index.as_ref() },
+            near: &self.near,
+            end,
+            threads: self.options.threads,
+        };
+        let mut seats: Vec<Seat<'_>> =
+            self.robots.iter_mut().map(|r| (&mut r.machine, r.transducers.as_slice())).collect();
+        let sent = q.run(&mut seats, &self.new_pings, &start_known);
+        self.new_pings.extend(sent);
+    }
+
+    /// Per robot, the other robots' pings of the open quantum its state was run with.
+    fn start_known(&self) -> Vec<Vec<Ping>> {
+        (0..self.robots.len())
+            .map(|i| self.known.get(i).cloned().flatten().unwrap_or_default())
+            .collect()
+    }
+
+    /// Before robot `robot` runs its part of the open quantum under a probe (a probed run
+    /// cannot be run again), the quantum is run on copies of every machine: the other
+    /// robots' pings that can reach it early are known, its listening set hears them now and
+    /// its run knows them, so it runs as [`Sim::run_machines`] would run it.
+    fn look_ahead(&mut self, robot: usize, end: Tstates) {
+        let start_known = self.start_known();
+        let mut machines: Vec<Machine> = self.robots.iter().map(|r| r.machine.clone()).collect();
+        let q = QuantumRun {
+            world: &self.world,
+            grid: self.grid_live.then_some(&self.sensor_grid),
+            params: &self.sonar_params,
+            heard: Heard { pings: &self.pings, index: self.ping_index.as_ref() },
+            near: &self.near,
+            end,
+            threads: self.options.threads,
+        };
+        let mut seats: Vec<Seat<'_>> = machines
+            .iter_mut()
+            .zip(&self.robots)
+            .map(|(m, r)| (m, r.transducers.as_slice()))
+            .collect();
+        let mut all = q.run(&mut seats, &self.new_pings, &start_known);
+        drop(seats);
+        all.extend_from_slice(&self.new_pings);
+        sort_pings(&mut all);
+        let known = self.near.known_for(robot, &all, end);
+        let deliver: Vec<Ping> =
+            known.iter().filter(|p| !start_known[robot].contains(p)).copied().collect();
+        if let Some(r) = self.robots.get_mut(robot) {
+            q.hear_now(robot, &mut r.machine, &r.transducers, &deliver);
         }
-        let chunk = self.robots.len().div_ceil(threads);
-        let sent: Vec<Vec<Ping>> = std::thread::scope(|s| {
-            let handles: Vec<_> = self
-                .robots
-                .chunks_mut(chunk)
-                .enumerate()
-                .map(|(c, robots)| {
-                    s.spawn(move || {
-                        let mut sent = Vec::new();
-                        for (k, r) in robots.iter_mut().enumerate() {
-                            let sets = r.machine.sonar_sets();
-                            let mut view = WorldView::new(
-                                world,
-                                grid,
-                                c * chunk + k,
-                                sets,
-                                &r.transducers,
-                                params,
-                                heard,
-                            );
-                            r.machine.run_until(end, &mut view);
-                            sent.append(&mut view.sent);
-                        }
-                        sent
-                    })
-                })
-                .collect();
-            handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
-        });
-        self.new_pings.extend(sent.into_iter().flatten());
+        if let Some(k) = self.known.get_mut(robot) {
+            *k = Some(known);
+        }
     }
 
     /// The pings sent in the quantum just run become audible to everyone (cross-talk); pings
@@ -703,26 +823,22 @@ impl Sim {
     /// First the sets still listening hear them: what reaches a receiver after its board's
     /// time is added to its ping, which reruns its comparator from the ping's start
     /// ([`Board::hear_late`]): the reading is the one the set would have latched had it known
-    /// the pings from its start. A pulse from a transmitter within one quantum's flight
-    /// (3,200 T, 137 mm) can reach a receiver before the quantum ends: that part is not heard
-    /// by a set already listening (the lockstep's latency bound, [`crosstalk`]).
+    /// the pings from its start. The pings that could reach it sooner (from a near robot,
+    /// [`NearField::early`]) its run knew already ([`QuantumRun::run`]): they are not given
+    /// again.
     fn commit_pings(&mut self, end: Tstates) {
         let oldest = end.0.saturating_sub(crosstalk::PING_LIFETIME_T);
         self.pings.retain(|p| p.t0 >= oldest);
-        self.new_pings.sort_by(|a, b| {
-            (a.t0, a.robot, a.set)
-                .cmp(&(b.t0, b.robot, b.set))
-                .then(a.axis_rad.total_cmp(&b.axis_rad))
-        });
+        sort_pings(&mut self.new_pings);
         let crowd = !self.all_pairs && self.world.robots.len() >= GRID_MIN_ROBOTS;
-        self.deliver_late_pings(crowd);
+        self.deliver_late_pings(crowd, end);
         self.pings.append(&mut self.new_pings);
         self.ping_index = crowd.then(|| crosstalk::PingIndex::build(&self.pings));
     }
 
     /// The quantum's new pings to every set still listening (robots in index order); in a
     /// crowd the pings near each listener are looked up in an index (the same echoes).
-    fn deliver_late_pings(&mut self, crowd: bool) {
+    fn deliver_late_pings(&mut self, crowd: bool, end: Tstates) {
         if self.new_pings.is_empty() {
             return;
         }
@@ -743,11 +859,13 @@ impl Sim {
                     near.extend(0..self.new_pings.len());
                 }
             }
-            // Its own earlier pings it heard from its start (they were known then).
+            // Its own earlier pings it heard from its start (they were known then), and the
+            // pings that could reach it before its time, which its run knew.
+            let field = &self.near;
             let fresh = near
                 .iter()
                 .map(|&k| &self.new_pings[k])
-                .filter(|p| !(p.robot == i && p.t0 <= start.0));
+                .filter(|p| !(p.robot == i && p.t0 <= start.0) && !field.early(i, p, end));
             heard.clear();
             let grid = self.grid_live.then_some(&self.sensor_grid);
             crosstalk::add_heard(
@@ -961,6 +1079,162 @@ struct Heard<'a> {
     index: Option<&'a crosstalk::PingIndex>,
 }
 
+/// A robot's machine and its transducers, for one quantum's run.
+type Seat<'m> = (&'m mut Machine, &'m [Transducer]);
+
+/// Rounds of [`QuantumRun::run`] at most: each settles the quantum's pings up to a later
+/// T-state than the last (see there), so it cannot take more.
+const MAX_ROUNDS: usize = (QUANTUM_T + MAX_OVERSHOOT_T + 2) as usize;
+
+/// What every robot's run of one quantum shares, borrowed from the [`Sim`].
+#[derive(Clone, Copy)]
+struct QuantumRun<'a> {
+    world: &'a World,
+    grid: Option<&'a RobotGrid>,
+    params: &'a SonarParams,
+    heard: Heard<'a>,
+    near: &'a NearField,
+    end: Tstates,
+    threads: usize,
+}
+
+impl QuantumRun<'_> {
+    /// Runs every robot from its state now to the quantum's end as if each knew from the
+    /// start the other robots' pings of this quantum that can reach it before the end; the
+    /// robots' pings of the run. `earlier`: the quantum's pings sent before (by a probed
+    /// robot's part), `start_known[i]`: the pings robot `i`'s state was run with.
+    ///
+    /// Every robot runs once knowing `start_known` (the plain lockstep: bit for bit the old
+    /// run for a robot no other is near). Then, in rounds, every near robot whose early
+    /// pings ([`NearField::known_for`]) are not those its run knew is run again from a copy
+    /// of its state at the start, knowing them; all reruns of a round use the pings of the
+    /// round before, so the robots' order cannot matter. It ends when no robot's early pings
+    /// change: every run then knew what reaches it before the quantum's end. Why it ends,
+    /// at the one causal outcome: a ping reaches a receiver only after it is sent, and the
+    /// comparator moves only after an arrival (`Sonar::add_late_echoes`), so a robot's
+    /// pings up to time t depend on other robots' pings before t. If the first ping that
+    /// differs from the causal outcome after a round is sent at t, every robot's input
+    /// before t is right in the next round, so its pings up to t are: the first difference
+    /// moves later each round, through the quantum's T-states ([`MAX_ROUNDS`]); in practice
+    /// one rerun settles it.
+    fn run(
+        &self,
+        seats: &mut [Seat<'_>],
+        earlier: &[Ping],
+        start_known: &[Vec<Ping>],
+    ) -> Vec<Ping> {
+        let saved: Vec<Option<Machine>> = seats
+            .iter()
+            .enumerate()
+            .map(|(i, (m, _))| self.near.is_near(i).then(|| (**m).clone()))
+            .collect();
+        let mut sent = self.first_pass(seats, start_known);
+        if saved.iter().any(Option::is_some) {
+            let mut used = start_known.to_vec();
+            let mut all = Vec::new();
+            for _ in 0..MAX_ROUNDS {
+                all.clear();
+                all.extend_from_slice(earlier);
+                all.extend(sent.iter().flatten().copied());
+                sort_pings(&mut all);
+                let stale: Vec<(usize, Vec<Ping>)> = (0..seats.len())
+                    .filter(|&i| saved[i].is_some())
+                    .filter_map(|i| {
+                        let known = self.near.known_for(i, &all, self.end);
+                        (known != used[i]).then_some((i, known))
+                    })
+                    .collect();
+                if stale.is_empty() {
+                    break;
+                }
+                for (i, known) in stale {
+                    let (m, tr) = &mut seats[i];
+                    if let Some(s) = &saved[i] {
+                        **m = s.clone();
+                    }
+                    let deliver: Vec<Ping> =
+                        known.iter().filter(|p| !start_known[i].contains(p)).copied().collect();
+                    sent[i] = self.run_robot(i, m, tr, &known, &deliver);
+                    used[i] = known;
+                }
+            }
+        }
+        sent.into_iter().flatten().collect()
+    }
+
+    /// Every robot once, knowing `known[i]` (on `threads` threads: the same results).
+    fn first_pass(&self, seats: &mut [Seat<'_>], known: &[Vec<Ping>]) -> Vec<Vec<Ping>> {
+        let threads = self.threads.clamp(1, seats.len().max(1));
+        if threads == 1 {
+            return seats
+                .iter_mut()
+                .enumerate()
+                .map(|(i, (m, tr))| self.run_robot(i, m, tr, &known[i], &[]))
+                .collect();
+        }
+        let chunk = seats.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            let handles: Vec<_> = seats
+                .chunks_mut(chunk)
+                .enumerate()
+                .map(|(c, part)| {
+                    s.spawn(move || {
+                        part.iter_mut()
+                            .enumerate()
+                            .map(|(k, (m, tr))| {
+                                let i = c * chunk + k;
+                                self.run_robot(i, m, tr, &known[i], &[])
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect()
+        })
+    }
+
+    /// Robot `i` from its state now to the quantum's end knowing `known`; first its
+    /// listening set hears `deliver` (pings its state was not run with). Its pings.
+    fn run_robot(
+        &self,
+        i: usize,
+        m: &mut Machine,
+        tr: &[Transducer],
+        known: &[Ping],
+        deliver: &[Ping],
+    ) -> Vec<Ping> {
+        self.hear_now(i, m, tr, deliver);
+        let sets = m.sonar_sets();
+        let mut view =
+            WorldView::new(self.world, self.grid, i, sets, tr, self.params, self.heard, known);
+        m.run_until(self.end, &mut view);
+        view.sent
+    }
+
+    /// The set listening at robot `i`'s time hears what of `pings` reaches it: they can
+    /// reach it only after its time (robots' times are at or past the quantum's start, a
+    /// ping of the quantum is sent at or after it), so its comparator takes them all.
+    fn hear_now(&self, i: usize, m: &mut Machine, tr: &[Transducer], pings: &[Ping]) {
+        if pings.is_empty() {
+            return;
+        }
+        let Some((set, start)) = m.listening() else { return };
+        let sets = m.sonar_sets();
+        let Some(t) = sets.iter().position(|s| *s == set).and_then(|k| tr.get(k)) else {
+            return;
+        };
+        let listener = listener_at(self.world, i, set, t, start.0);
+        let mut heard = Vec::new();
+        crosstalk::add_heard(self.world, self.grid, pings, &listener, self.params, &mut heard);
+        if !heard.is_empty() {
+            m.hear_late(set, &to_profile(&heard).echoes);
+        }
+    }
+}
+
 /// What one robot's sensors see of the world during a quantum.
 struct WorldView<'a> {
     world: &'a World,
@@ -973,12 +1247,16 @@ struct WorldView<'a> {
     params: &'a SonarParams,
     /// Other robots' pings of earlier quanta (cross-talk).
     heard: Heard<'a>,
+    /// Other robots' pings of this quantum that can reach it before the quantum's end
+    /// ([`NearField::early`]; empty for a robot no other is near).
+    quantum: &'a [Ping],
     /// This robot's pings in this quantum.
     sent: Vec<Ping>,
     scratch: Vec<world::Echo>,
 }
 
 impl<'a> WorldView<'a> {
+    #[allow(clippy::too_many_arguments)]
     fn new(
         world: &'a World,
         grid: Option<&'a RobotGrid>,
@@ -987,6 +1265,7 @@ impl<'a> WorldView<'a> {
         transducers: &'a [Transducer],
         params: &'a SonarParams,
         heard: Heard<'a>,
+        quantum: &'a [Ping],
     ) -> Self {
         WorldView {
             world,
@@ -996,6 +1275,7 @@ impl<'a> WorldView<'a> {
             transducers,
             params,
             heard,
+            quantum,
             sent: Vec::new(),
             scratch: Vec::new(),
         }
@@ -1027,6 +1307,8 @@ impl Surroundings for WorldView<'_> {
                 &mut self.scratch,
             ),
         }
+        // Near robots' pings of the quantum under way, as its run knows them.
+        crosstalk::add_heard(world, grid, self.quantum, &listener, params, &mut self.scratch);
         // This robot's own pings of the quantum under way are known already.
         crosstalk::add_heard(world, grid, &self.sent, &listener, params, &mut self.scratch);
         to_profile(&self.scratch)

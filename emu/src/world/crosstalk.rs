@@ -38,11 +38,12 @@
 //! - A Seven Dwarf asks for its echoes at the latch, 3.04 ms after the pings, when every
 //!   robot's pings of earlier quanta are known (lockstep Dwarfs hear each other, tested).
 //!
-//! The bound: a pulse that reaches a receiver before the end of the quantum it was sent in is
-//! not heard by a set already listening then. It must come from within one quantum's flight,
-//! 3,200 T x 0.0429 mm/T = 137 mm (plus the few T-states a CPU's last instruction runs past
-//! the quantum): robots nose to nose. (Hearing it would need the listener's electronics to
-//! run again from the ping.)
+//! - A robot near another (a transducer within one quantum's flight, 138.6 mm, of the
+//!   other's) can hear a pulse sent within the quantum before the quantum ends: its quantum
+//!   is run again from a copy of its state knowing those pings, to a fixed point that does
+//!   not depend on the robots' order (`Sim::run_machines`, docs/architecture.md "Near
+//!   robots"). Left out: the direct pulse of a transmitter within 1 mm ([`direct_pulse`]'s
+//!   cut-off) and a path under 1 mm arriving within a CPU's last step of the quantum before.
 //!
 use glam::DVec2;
 use robo80_peripherals::sonar::SonarSet;
