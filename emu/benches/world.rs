@@ -1,11 +1,14 @@
-//! World physics costs: one echo profile, one kinematics step, one IR link, one loss step.
+//! World physics costs: one echo profile, one bistatic trace, one kinematics step, one IR
+//! link, one loss step.
 //! Run: `cargo bench -p robo80-emu --bench world`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rand_core::SeedableRng;
 use rand_pcg::Pcg64;
 use robo80_emu::scenario::Scenario;
+use robo80_emu::world::crosstalk::{add_heard, Listener, Ping};
 use robo80_emu::world::{GilbertElliott, IrParams, SonarParams, Transducer, WheelSpeeds};
+use robo80_peripherals::sonar::SonarSet;
 
 fn world(c: &mut Criterion) {
     let mut w = Scenario::paper().world();
@@ -18,6 +21,34 @@ fn world(c: &mut Criterion) {
     c.bench_function("echo_profile (37 rays, paper arena)", |b| {
         b.iter(|| {
             w.echo_profile(0, black_box(&sets[1]), &params, &mut out);
+            black_box(out.len())
+        })
+    });
+    // Cross-talk off the world: the front-left set, starting to listen 6.5 ms after the
+    // forward set's ping, hears that ping's echoes (a learner's next set and its previous
+    // set's far echoes, the bistatic trace each ping costs the default run).
+    let pose = w.robots[0].pose;
+    let (fwd, left) = (&sets[0], &sets[1]);
+    let ping = Ping {
+        robot: 0,
+        set: SonarSet::Forward,
+        t0: 0,
+        origin: pose.to_world(fwd.position_mm),
+        axis_rad: pose.heading_rad + fwd.angle_rad,
+        beam_width_deg: fwd.beam_width_deg,
+    };
+    let listener = Listener {
+        robot: 0,
+        set: SonarSet::FrontLeft,
+        origin: pose.to_world(left.position_mm),
+        axis_rad: pose.heading_rad + left.angle_rad,
+        beam_width_deg: left.beam_width_deg,
+        t_listen: 52_000,
+    };
+    c.bench_function("add_heard: next set hears the previous set's ping (paper arena)", |b| {
+        b.iter(|| {
+            out.clear();
+            add_heard(&w, None, [&ping], black_box(&listener), &params, &mut out);
             black_box(out.len())
         })
     });

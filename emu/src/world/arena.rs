@@ -112,11 +112,20 @@ impl Arena {
             ArenaShape::Ellipse { centre, semi_x_mm, semi_y_mm } => {
                 geometry::ray_ellipse(origin, dir, *centre, *semi_x_mm, *semi_y_mm)
             }
-            _ => geometry::nearest(
-                self.edges()
-                    .into_iter()
-                    .filter_map(|(a, b)| geometry::ray_segment(origin, dir, a, b)),
-            ),
+            // The segments of `edges`, in its order, without building its list (a ray per
+            // sonar ray and bounce).
+            ArenaShape::Rect { centre, size_mm } => {
+                let c = Obb::new(*centre, 0.0, *size_mm / 2.0).corners();
+                geometry::nearest(
+                    (0..4).filter_map(|i| geometry::ray_segment(origin, dir, c[i], c[(i + 1) % 4])),
+                )
+            }
+            ArenaShape::Polygon { vertices } => {
+                let n = vertices.len();
+                geometry::nearest((0..n).filter_map(|i| {
+                    geometry::ray_segment(origin, dir, vertices[i], vertices[(i + 1) % n])
+                }))
+            }
         }
     }
 

@@ -53,7 +53,8 @@ struct Ray {
     /// Signed miss distance of the reflected ray from B (None: B is behind it or behind the
     /// surface).
     miss_mm: Option<f64>,
-    /// Where B sees P, off B's axis.
+    /// Where B sees P, off B's axis (NaN where P's face is turned from B: then it is not
+    /// needed).
     phi_in: f64,
     second: Option<Second>,
 }
@@ -66,7 +67,6 @@ struct Second {
     /// A -> P -> Q -> the point of the twice-reflected ray nearest B (mm).
     path_mm: f64,
     miss_mm: f64,
-    phi_in: f64,
 }
 
 /// Whether B at `from` sees `to`: nothing in `scene` nearer along the line.
@@ -145,7 +145,9 @@ pub fn add_bistatic<S: Scene + ?Sized>(
         let path = hit.t_mm + r_b;
         let cos_a = (-dir.dot(hit.normal)).clamp(0.0, 1.0);
         let cos_b = to_b.dot(hit.normal) / r_b;
-        let phi_in = axis_b.angle_to(pt - b.origin);
+        // Only a face turned to B makes an echo of either kind (the diffuse patch and the
+        // specular crossing both need it), so only there is B's angle worked out.
+        let phi_in = if cos_b > 0.0 { axis_b.angle_to(pt - b.origin) } else { f64::NAN };
         let surf = tx_scene.surface(target);
         // Diffuse: this ray's patch, lit by A, seen by B.
         if cos_b > 0.0 && phi_in.abs() <= lobe_b && heard(path) {
@@ -186,7 +188,6 @@ pub fn add_bistatic<S: Scene + ?Sized>(
                     point: q,
                     path_mm: hit.t_mm + h2.t_mm + d2.dot(back),
                     miss_mm: d2.perp_dot(back),
-                    phi_in: axis_b.angle_to(q - b.origin),
                 })
             })
         } else {
@@ -235,7 +236,10 @@ pub fn add_bistatic<S: Scene + ?Sized>(
         }
         if let Some(f) = crossing(s0.miss_mm, s1.miss_mm) {
             let phi_out = -lobe_a + step * (k as f64 + f);
-            let phi_in = s0.phi_in + (s1.phi_in - s0.phi_in) * f;
+            // B's angles to the two second hits, worked out only here, where a path is found.
+            let (s0_in, s1_in) =
+                (axis_b.angle_to(s0.point - b.origin), axis_b.angle_to(s1.point - b.origin));
+            let phi_in = s0_in + (s1_in - s0_in) * f;
             let path = s0.path_mm + (s1.path_mm - s0.path_mm) * f;
             let at = s0.point + (s1.point - s0.point) * f;
             if phi_in.abs() > lobe_b || !heard(path) || !in_sight(rx_scene, b.origin, at) {

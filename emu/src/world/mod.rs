@@ -131,6 +131,21 @@ impl Body {
     pub fn footprint(&self) -> Obb {
         self.chassis.footprint(self.pose)
     }
+
+    /// Whether the line through `origin` along `dir` may meet the body: false only where it
+    /// passes the chassis' reach circle about the rear axle (which holds the footprint) with
+    /// a clearance far above rounding (1 mm, and 1e-9 of the coordinates), where
+    /// `footprint().ray` finds nothing. Spares a sine, a cosine and four segment tests for
+    /// each ray past a robot (the sonar's 37 a ping and their bounces).
+    pub fn may_meet_line(&self, origin: DVec2, dir: DVec2) -> bool {
+        let to = self.pose.position() - origin;
+        let clear = self.chassis.reach_mm()
+            + 1.0
+            + 1e-9 * (to.abs().max_element() + origin.abs().max_element());
+        let cross = dir.perp_dot(to); // the line's distance from the axle, times |dir|
+        let clears_it = cross * cross > clear * clear * dir.length_squared();
+        !clears_it
+    }
 }
 
 /// What a ray or a robot met.
@@ -746,7 +761,7 @@ impl World {
             return best;
         }
         for (i, r) in self.robots.iter().enumerate() {
-            if Some(i) != exclude_robot {
+            if Some(i) != exclude_robot && r.may_meet_line(origin, dir) {
                 offer(r.footprint().ray(origin, dir), Target::Robot(i));
             }
         }

@@ -581,8 +581,8 @@ struct Bounce2 {
     /// Total path transducer -> hit 1 -> hit 2 -> transducer's line (mm).
     path_mm: f64,
     miss2_mm: f64,
-    /// Angle of the return direction off the axis.
-    phi_in: f64,
+    /// The second hit (its direction off the axis is worked out only where a path is found).
+    point: DVec2,
 }
 
 pub(crate) fn reflect(d: DVec2, n: DVec2) -> DVec2 {
@@ -654,7 +654,7 @@ pub fn echo_profile<S: Scene + ?Sized>(
                     normal: h2.normal,
                     path_mm: hit.t_mm + h2.t_mm + d2.dot(back),
                     miss2_mm: d2.perp_dot(back),
-                    phi_in: axis.angle_to(q - origin),
+                    point: q,
                 })
             })
         } else {
@@ -723,7 +723,9 @@ pub fn echo_profile<S: Scene + ?Sized>(
         }
         if let Some(f) = crossing(a2.miss2_mm, b2.miss2_mm) {
             let phi_out = -lobe + step * (k as f64 + f);
-            let phi_in = a2.phi_in + (b2.phi_in - a2.phi_in) * f;
+            let (a2_in, b2_in) =
+                (axis.angle_to(a2.point - origin), axis.angle_to(b2.point - origin));
+            let phi_in = a2_in + (b2_in - a2_in) * f;
             if phi_in.abs() > lobe {
                 continue;
             }

@@ -246,9 +246,12 @@ impl FrontEnd {
         let echo_q = PulseBound::per_tick(tick_us, self.rise_us);
         let rise_gain = 1.0 - (-tb / self.rise_us).exp();
         let margin = NOISE_SIGMAS * self.noise_rms_mv;
-        for (k, (&threshold_k, &ring_k)) in
-            (1..=self.timeout_ticks).zip(tables.threshold.iter().zip(&tables.ring))
-        {
+        let loud = if hold_min { &tables.loud_held } else { &tables.loud };
+        let mut k = 0;
+        while k < self.timeout_ticks {
+            k += 1;
+            let (threshold_k, ring_k) =
+                (tables.threshold[k as usize - 1], tables.ring[k as usize - 1]);
             let t_us = k as f64 * tick_us;
             let threshold = if hold_min { self.vmin_mv } else { threshold_k };
             while last < arrivals.len() && arrivals[last].0 <= t_us {
@@ -256,6 +259,18 @@ impl FrontEnd {
             }
             while first < last && t_us - arrivals[first].0 >= echo_len_us {
                 first += 1;
+            }
+            if first == last {
+                // No echo under way: up to the next loud tick or the next arrival, whichever
+                // comes first, every tick is skipped below without a draw (no state changes).
+                let next_loud = loud[k as usize - 1];
+                if next_loud > k {
+                    let next = arrivals
+                        .get(last)
+                        .map_or(u32::MAX, |a| first_tick_at_or_after(a.0, tick_us, k));
+                    k = next_loud.min(next) - 1;
+                    continue;
+                }
             }
             // The ringing's own value bounds it; the echoes' bounds as in the chained loop.
             let ringing = t_us < ring_end_us;
@@ -402,6 +417,12 @@ impl FrontEnd {
 struct TickTables {
     threshold: Vec<f64>,
     ring: Vec<f64>,
+    /// Per tick k (index k - 1): the first tick from k on that is loud, i.e. where the
+    /// ringing alone, with no echo under way, is not skipped (`ring + margin > threshold`,
+    /// evaluated as the loop does); `timeout_ticks + 1` if none. `loud_held`: the same
+    /// against the held threshold `Vmin`.
+    loud: Vec<u32>,
+    loud_held: Vec<u32>,
 }
 
 impl TickTables {
@@ -427,7 +448,28 @@ impl TickTables {
                 0.0
             });
         }
-        TickTables { threshold, ring }
+        let margin = NOISE_SIGMAS * fe.noise_rms_mv;
+        let next_loud = |thr: &dyn Fn(usize) -> f64| {
+            let mut next = vec![0u32; n];
+            let mut after = fe.timeout_ticks + 1;
+            for i in (0..n).rev() {
+                // The loop's test with no echo: `0 (+ ring) + margin <= threshold`.
+                let t_us = (i + 1) as f64 * tick_us;
+                let mut bound = 0.0;
+                if t_us < ring_end_us {
+                    bound += ring[i];
+                }
+                let quiet = bound + margin <= thr(i);
+                if !quiet {
+                    after = i as u32 + 1;
+                }
+                next[i] = after;
+            }
+            next
+        };
+        let loud = next_loud(&|i| threshold[i]);
+        let loud_held = next_loud(&|_| fe.vmin_mv);
+        TickTables { threshold, ring, loud, loud_held }
     }
 
     /// The tables of `fe`, or `None` where the chained loop must run (a field not finite,
@@ -466,6 +508,24 @@ impl TickTables {
             Some(t)
         })
     }
+}
+
+/// The first tick after tick `k` (1-based) whose time `j tick_us` is at or past `te_us`, as
+/// the comparator's `arrival <= t_us` test decides it; `u32::MAX` if there is none.
+fn first_tick_at_or_after(te_us: f64, tick_us: f64, k: u32) -> u32 {
+    let at = |j: u32| te_us <= j as f64 * tick_us;
+    if !(te_us.is_finite() && tick_us > 0.0) {
+        return if at(k + 1) { k + 1 } else { u32::MAX };
+    }
+    // A guess from the division, then moved to the exact tick the test picks.
+    let mut j = ((te_us / tick_us).ceil().max(0.0) as u32).max(k + 1);
+    while j > k + 1 && at(j - 1) {
+        j -= 1;
+    }
+    while j < u32::MAX && !at(j) {
+        j += 1;
+    }
+    j
 }
 
 /// An upper bound on one pulse of the envelope, tick by tick, without an exponential.
@@ -643,6 +703,29 @@ mod tests {
                 }
             }
         }
+    }
+
+    proptest::proptest! {
+        /// The skip's arrival tick is the first tick a linear scan with the loop's own test
+        /// (`te <= j tick`) finds after tick k.
+        #[test]
+        fn the_next_arrival_tick_is_the_scans(te in -100.0f64..7000.0, k in 0u32..1800, dwarf: bool) {
+            let tick_us = if dwarf { 4.0 } else { 32.0 / 8.0 * 1.25 };
+            let scan = (k + 1..=4000).find(|&j| te <= j as f64 * tick_us).unwrap();
+            proptest::prop_assert_eq!(first_tick_at_or_after(te, tick_us, k), scan);
+        }
+    }
+
+    #[test]
+    fn next_arrival_tick_by_hand() {
+        // 4 us ticks: an echo arriving at 10 us is first seen at tick 3 (12 us), at 8 us at
+        // tick 2 (8 <= 8); after tick 5 the next is tick 6; never for NaN or infinity.
+        assert_eq!(first_tick_at_or_after(10.0, 4.0, 0), 3);
+        assert_eq!(first_tick_at_or_after(8.0, 4.0, 0), 2);
+        assert_eq!(first_tick_at_or_after(8.0, 4.0, 5), 6);
+        assert_eq!(first_tick_at_or_after(f64::NAN, 4.0, 0), u32::MAX);
+        assert_eq!(first_tick_at_or_after(f64::INFINITY, 4.0, 0), u32::MAX);
+        assert_eq!(first_tick_at_or_after(f64::NEG_INFINITY, 4.0, 7), 8);
     }
 
     #[test]
