@@ -28,6 +28,10 @@ pub struct DwarfLatch {
     pub data: u8,
 }
 
+/// Latches a Dwarf keeps for traces and tests (the oldest is dropped for a new one): 4096, about
+/// 100 s of its 40 look-ups a second.
+pub const LATCH_LIMIT: usize = 4096;
+
 /// A Seven Dwarf's electronics.
 #[derive(Clone, Debug)]
 pub struct SevenDwarf {
@@ -68,7 +72,7 @@ impl SevenDwarf {
             mode: mode & 0x0F,
             now: Tstates::ZERO,
             latches: Vec::new(),
-            latch_limit: 4096,
+            latch_limit: LATCH_LIMIT,
         })
     }
 

@@ -14,6 +14,7 @@
 //! path in the file (`sim.robots[0].board.learning.ram: ...`). A file of another format or
 //! version is refused with an error that says which, never half-loaded.
 
+mod bounds;
 pub mod convert;
 pub mod schema;
 
@@ -99,28 +100,10 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Sim, SnapshotError> {
     let file: SnapshotFile = serde_path_to_error::deserialize(&mut de)
         .map_err(|e| SnapshotError::Damaged(format!("{}: {}", e.path(), e.inner())))?;
     check_device_clocks(&file.sim).map_err(SnapshotError::Invalid)?;
-    check_ir_logs(&file.sim).map_err(SnapshotError::Invalid)?;
+    bounds::check(&file.sim).map_err(SnapshotError::Invalid)?;
     let sim = convert::sim(&file.sim).map_err(SnapshotError::Invalid)?;
     check(&sim).map_err(SnapshotError::Invalid)?;
     Ok(sim)
-}
-
-/// The IR receiver's byte log: at most [`RX_LOG_MAX`](robo80_peripherals::ir::RX_LOG_MAX)
-/// bytes, as the run keeps it. The receiver drops one old byte per new one, so a longer
-/// loaded log would never come back under its bound.
-fn check_ir_logs(s: &SimState) -> Result<(), String> {
-    use robo80_peripherals::ir::RX_LOG_MAX;
-    for (i, r) in s.robots.iter().enumerate() {
-        if let BoardState::Learning(l) = &r.board {
-            let n = l.ir.rx_log.len();
-            if n > RX_LOG_MAX {
-                return Err(format!(
-                    "sim.robots[{i}].board.learning.ir.rx_log: {n} bytes, the receiver keeps at most {RX_LOG_MAX}"
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Device clocks: every device's `now_t` at most [`MAX_CLOCK_LEAD_T`] past `sim.now_t`, and a
