@@ -70,7 +70,7 @@ pub fn record(scenario: &Scenario, rec: &Recording) -> Result<String, String> {
     let mut sim = Sim::new(scenario, options).map_err(|e| format!("{}: {e}", scenario.name))?;
     let robot = sim.robots.get(rec.robot).ok_or_else(|| format!("no robot {}", rec.robot))?;
     let name = robot.name.clone();
-    let symbols = SymbolMap::for_robot(scenario, &sim, rec.robot);
+    let symbols = SymbolMap::for_robot(scenario, &sim, rec.robot)?;
     let mut out = format!("robot {} ({name}), 0 to {} T\n", rec.robot, rec.until.0);
     out.push_str("ports:\n");
     let opts = TraceOptions {

@@ -56,7 +56,7 @@ fn a_full_trace_does_not_change_the_run() {
     let mut plain = Sim::new(&scenario, SimOptions::default()).unwrap();
     plain.run_until(until, |_| {});
     let mut traced = Sim::new(&scenario, SimOptions::default()).unwrap();
-    let symbols = SymbolMap::for_robot(&scenario, &traced, 0);
+    let symbols = SymbolMap::for_robot(&scenario, &traced, 0).expect("the builtin's symbols");
     let opts = TraceOptions { memory: true, fetches: true, ..TraceOptions::default() };
     let mut tracer = Tracer::new(opts, &symbols, Vec::new());
     // Stop at an odd time inside a quantum, then carry on.

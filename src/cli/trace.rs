@@ -305,7 +305,7 @@ fn trace_scenario(args: &TraceArgs) -> Result<(), String> {
     let mut sim = Sim::new(&scenario, SimOptions::default())
         .map_err(|e| format!("{}: {e}", scenario.name))?;
     check_robot(&sim, args.robot, &scenario)?;
-    let symbols = SymbolMap::for_robot(&scenario, &sim, args.robot);
+    let symbols = SymbolMap::for_robot(&scenario, &sim, args.robot)?;
     let opts = trace_options(args, &symbols)?;
     let until = Tstates(opts.to_t);
     let sink: Box<dyn std::io::Write> = match &args.out {

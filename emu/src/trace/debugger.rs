@@ -182,7 +182,7 @@ impl Debugger {
             }
             _ => {}
         }
-        let symbols = SymbolMap::for_robot(scenario, &sim, robot);
+        let symbols = SymbolMap::for_robot(scenario, &sim, robot)?;
         let limit_t = (scenario.duration_s * crate::time::CPU_CLOCK_HZ as f64).round() as u64;
         Ok(Debugger { sim, robot, symbols, breaks: Vec::new(), next_id: 1, limit_t })
     }

@@ -68,16 +68,30 @@ impl SymbolMap {
         SymbolMap::new(symbols.into_iter().map(|(n, &v)| (n.as_str(), v as i64, true)))
     }
 
+    /// Symbols read from a symbol file, with the `NAME:` marks `robo80 asm --symbols` gives
+    /// its labels (docs/testing.md, "Symbol files"): a marked symbol is a label, an unmarked
+    /// one a constant (an EQU; into RAM it is a variable and still labels). A file with no
+    /// mark at all (hand-written, or from another tool) says nothing of kinds: every symbol
+    /// may label, as [`SymbolMap::from_values`].
+    pub fn from_symbol_file(list: Vec<(String, i64, bool)>) -> Self {
+        let marked = list.iter().any(|&(_, _, label)| label);
+        SymbolMap::new(list.into_iter().map(|(n, v, label)| (n, v, label || !marked)))
+    }
+
     /// The symbols of robot `robot` of a simulation built from `scenario`: a builtin's with
-    /// their kinds; for a ROM file, those of a `.sym` file beside it (`robo80 asm --symbols`),
-    /// else whatever the simulation knows.
+    /// their kinds; for a ROM file, those of a `.sym` file beside it (`robo80 asm --symbols`,
+    /// read bounded by [`crate::limits::SYMBOLS`], kinds from its marks), else whatever the
+    /// simulation knows. A symbol file that cannot be read or parsed is an error naming it.
     pub fn for_robot(
         scenario: &crate::scenario::Scenario,
         sim: &crate::sim::Sim,
         robot: usize,
-    ) -> Self {
+    ) -> Result<Self, String> {
         use crate::scenario::RomSource;
-        match scenario.robots.get(robot).map(|r| &r.rom) {
+        let known = || {
+            sim.robots.get(robot).map(|r| SymbolMap::from_values(&r.symbols)).unwrap_or_default()
+        };
+        Ok(match scenario.robots.get(robot).map(|r| &r.rom) {
             Some(RomSource::Builtin(name)) => {
                 crate::firmware::builtin(name).map(SymbolMap::from_builtin).unwrap_or_default()
             }
@@ -89,29 +103,25 @@ impl SymbolMap {
                 // assembled the same file; an error here leaves what it knows.)
                 match robo80_rom::assemble_file(path) {
                     Ok(asm) => SymbolMap::from_rom(&asm.rom),
-                    Err(_) => sim
-                        .robots
-                        .get(robot)
-                        .map(|r| SymbolMap::from_values(&r.symbols))
-                        .unwrap_or_default(),
+                    Err(_) => known(),
                 }
             }
             Some(RomSource::File(path)) => {
+                // As the simulation read it (`sim::symbol_file`): only a regular file, so a
+                // pipe or a device named x.sym is not waited on.
                 let sym = path.with_extension("sym");
-                let parsed = std::fs::read_to_string(&sym)
-                    .ok()
-                    .and_then(|t| robo80_rom::parse_symbols(&t).ok());
-                match parsed {
-                    Some(list) => SymbolMap::new(list.into_iter().map(|(n, v)| (n, v, true))),
-                    None => sim
-                        .robots
-                        .get(robot)
-                        .map(|r| SymbolMap::from_values(&r.symbols))
-                        .unwrap_or_default(),
+                if sym == *path || !sym.is_file() {
+                    return Ok(known());
                 }
+                let named = |e: String| format!("{}: {e}", sym.display());
+                let text = crate::limits::read_text(&sym, crate::limits::SYMBOLS)
+                    .map_err(|e| named(e.to_string()))?;
+                let list =
+                    robo80_rom::parse_symbols_marked(&text).map_err(|e| named(e.to_string()))?;
+                SymbolMap::from_symbol_file(list)
             }
             None => SymbolMap::default(),
-        }
+        })
     }
 
     /// The symbol labelling exactly `addr`.
