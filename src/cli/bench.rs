@@ -1,8 +1,8 @@
 //! `robo80 bench`: the real-time factor of the simulation, measured side by side on three
 //! set-ups: one robot idle in HALT (the floor: the CPU skips to each device event), one robot
 //! whose CPU never rests (every T-state emulated), and the default scenario (two robots
-//! running the builtin learner). Goal (issue 5): the default two-robot 300 s scenario in under
-//! 3 s wall on one core.
+//! running the builtin learner). Wall times are the host's: compare the ratios of one run
+//! (`vs_idle`), not figures across machines or loads.
 
 use super::dwarfs;
 use super::report::say_line;
@@ -116,7 +116,9 @@ pub fn run(args: BenchArgs) -> ExitCode {
             wall / base
         ));
     }
-    say_line("goal: the default scenario's 300 s in under 3 s wall (real-time factor 100x)");
+    say_line(
+        "real_time_x: robot seconds per wall second; vs_idle: wall time over the idle robot's",
+    );
     ExitCode::SUCCESS
 }
 
