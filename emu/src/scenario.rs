@@ -1054,7 +1054,7 @@ impl ScenarioBuilder {
                 }
             }
             if let Some(e) = spec.crystal_ppb {
-                if spec.kind != RobotKind::Dwarf || e.abs() > MAX_CRYSTAL_PPB {
+                if spec.kind != RobotKind::Dwarf || e.unsigned_abs() > MAX_CRYSTAL_PPB as u64 {
                     return fail(
                         at(RobotField::CrystalPpm),
                         format!(

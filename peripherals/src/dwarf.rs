@@ -116,7 +116,7 @@ impl DwarfClock {
     /// Why this clock cannot run, if it cannot, as (field, reason): the error beyond
     /// +/-[`MAX_CRYSTAL_PPB`], or the phase not below one cycle of this crystal.
     pub fn check(&self) -> Result<(), (&'static str, String)> {
-        if self.crystal_ppb.abs() > MAX_CRYSTAL_PPB {
+        if self.crystal_ppb.unsigned_abs() > MAX_CRYSTAL_PPB as u64 {
             return Err((
                 "crystal_ppb",
                 format!("{} is beyond +/-{MAX_CRYSTAL_PPB} (100 ppm)", self.crystal_ppb),
@@ -526,6 +526,7 @@ mod tests {
         assert_eq!(fastest.period_floor_t(), 199_980);
         assert!(fastest.check().is_ok());
         // A hostile phase saturates, never overflows.
+        assert!(DwarfClock { phase_t: 0, crystal_ppb: i64::MIN }.check().is_err());
         let far = DwarfClock { phase_t: u64::MAX, crystal_ppb: 0 };
         assert!(far.check().is_err());
         assert_eq!(far.ping_t(u64::MAX), crate::time::MAX_T);
