@@ -865,7 +865,7 @@ impl Sim {
             let fresh = near
                 .iter()
                 .map(|&k| &self.new_pings[k])
-                .filter(|p| !(p.robot == i && p.t0 <= start.0) && !field.early(i, p, end));
+                .filter(|p| (p.robot != i || p.t0 > start.0) && !field.early(i, p, end));
             heard.clear();
             let grid = self.grid_live.then_some(&self.sensor_grid);
             crosstalk::add_heard(

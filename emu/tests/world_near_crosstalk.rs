@@ -126,7 +126,7 @@ impl Probe for Every {
         _cycles: &[robo80_emu::trace::BusEvent],
     ) -> Flow {
         self.n += 1;
-        if self.n.is_multiple_of(self.every) {
+        if self.n % self.every == 0 {
             Flow::Stop
         } else {
             Flow::Go

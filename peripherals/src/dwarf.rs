@@ -142,10 +142,13 @@ impl DwarfClock {
         (PPB as i128 + self.crystal_ppb.clamp(-MAX_CRYSTAL_PPB, MAX_CRYSTAL_PPB) as i128) as u128
     }
 
-    /// Simulation T-state of the Dwarf's crystal tick `k` (saturating at [`crate::time::MAX_T`]).
+    /// Simulation T-state of the Dwarf's crystal tick `k`, saturating at `u64::MAX`: beyond
+    /// the end of time ([`crate::time::MAX_T`], where `advance_to` clamps), so a catch-up
+    /// loop to `MAX_T` ends. Clamped at `MAX_T` itself, every later cycle's latch would be
+    /// due at `MAX_T` and `advance_to(MAX_T)` would never return.
     pub fn tick_t(&self, k: u64) -> Tstates {
         let t = (k as u128 * PPB / self.den()).saturating_add(self.phase_t as u128);
-        Tstates(t.min(crate::time::MAX_T.0 as u128) as u64)
+        Tstates(t.min(u64::MAX as u128) as u64)
     }
 
     /// The last crystal tick at or before simulation T-state `t` (None before tick 0).
@@ -529,7 +532,21 @@ mod tests {
         assert!(DwarfClock { phase_t: 0, crystal_ppb: i64::MIN }.check().is_err());
         let far = DwarfClock { phase_t: u64::MAX, crystal_ppb: 0 };
         assert!(far.check().is_err());
-        assert_eq!(far.ping_t(u64::MAX), crate::time::MAX_T);
+        assert_eq!(far.ping_t(u64::MAX), Tstates(u64::MAX));
+    }
+
+    #[test]
+    fn a_jump_to_the_end_of_time_returns_on_any_crystal() {
+        // advance_to clamps at MAX_T; every cycle's latch past it must lie beyond MAX_T, or
+        // the catch-up loop would latch forever (it did while tick_t clamped at MAX_T: the
+        // no_panic proptest's jump to u64::MAX - 1 hung on a fast crystal).
+        for ppb in [-MAX_CRYSTAL_PPB, -1, 0, 1, 25_000, MAX_CRYSTAL_PPB] {
+            let mut s = DwarfSonar::with_clock(3, DwarfClock { phase_t: 12_345, crystal_ppb: ppb });
+            assert!(s.advance_to(Tstates(u64::MAX - 1)), "{ppb} ppb: it latched on the way");
+            let next = s.next_event_t().unwrap();
+            assert!(next > crate::time::MAX_T, "{ppb} ppb: next latch {next:?} past the end");
+            assert!(!s.advance_to(crate::time::MAX_T), "{ppb} ppb: nothing more is due");
+        }
     }
 
     #[test]
