@@ -163,9 +163,9 @@ const AVOID_MIN_COVERAGE: f64 = 0.5;
 /// What mode 0 reaches on every seed today: the test holds these floors (a regression guard,
 /// just below the worst seed) and prints the bar's verdict seed by seed. Since each Dwarf has
 /// its own clock (power-on phase and crystal error, docs/hardware.md) the two Dwarfs no
-/// longer orbit each other: every seed drives 394-567 m and visits 55-95 % of the cells; the
+/// longer orbit each other: every seed drives 448-567 m and visits 55-93 % of the cells; the
 /// bar is met on seeds 12, 15 and 16 and missed on contacts alone on the other five (10.6 to
-/// 35.2 per 100 m). See the test for what the contacts are.
+/// 20.8 per 100 m), most of them with the poles and the other Dwarf. See the test.
 const FLOOR_MIN_M: f64 = 350.0;
 const FLOOR_MAX_CONTACTS_PER_100_M: f64 = 40.0;
 const FLOOR_MIN_COVERAGE: f64 = 0.5;
@@ -173,6 +173,10 @@ const FLOOR_MIN_COVERAGE: f64 = 0.5;
 #[test]
 fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // Measured (release), robot 0: m, contacts, % of cells, seeds 11-18.
+    //   near robots hearing each other within a quantum (1e68de5) on the clocks: seed 11
+    //     448/87/93 (19.4 per 100 m; 4 wall, 53 pole, 30 other Dwarf), the others as below;
+    //     contacts (wall/pole/other Dwarf): 12: 10/1/0, 13: 32/24/18, 14: 12/25/19,
+    //     15: 13/5/6, 16: 1/0/1, 17: 26/31/41, 18: 3/45/31.
     //   each Dwarf on its own clock (phase uniform over a cycle, crystal within +/-30 ppm):
     //     394/139/95, 566/11/63, 504/74/93, 527/56/92, 566/24/80, 567/2/55, 472/98/93,
     //     476/79/92; per 100 m 35.2/1.9/14.7/10.6/4.2/0.4/20.8/16.6: the bar is met on
