@@ -80,47 +80,85 @@ fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
     // centre, and the leader's body reaches about 65 mm from its centre: centres within 600 mm
     // leave the leader inside that range. "Most of the time" (issue 8): more than half of the
     // 100 ms pose samples of ten minutes.
-    let toml = format!(
-        "seed = 5\nduration_s = 600.0\n{ELLIPSE}{}{}",
-        dwarf(0, 100.0, 0.0, 0.0),
-        dwarf(1, -250.0, 0.0, 0.0)
-    );
-    let sim = run(&toml, 600);
-    let (leader, follower) = (track(&sim, 0), track(&sim, 1));
-    let n = leader.len().min(follower.len());
-    let within = (0..n)
-        .filter(|&i| {
-            let (a, b) = (leader[i], follower[i]);
-            ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 600.0
-        })
-        .count();
-    let share = within as f64 / n as f64;
-    let s = sim.summary();
-    let (led_m, fol_m) = (s.robots[0].distance_mm / 1000.0, s.robots[1].distance_mm / 1000.0);
+    //
+    // Seeds (decided 2026-12-22 before these runs were made): one seed (5) was all this test
+    // ran until then, and each seed now draws both Dwarfs' clocks (phase and crystal), which
+    // decide how often the follower hears the leader's pulse; so follow is judged on the same
+    // eight seeds as avoid (11-18), each printed with its verdict, and on all their samples
+    // pooled. Measured (release, on main 9d70951 + this change): seeds 11-18 within 600 mm
+    // 53.3/53.4/47.6/50.5/47.0/49.7/47.9/45.0 % (bar met on 11, 12, 14), pooled 49.3 %: not
+    // met; followers drove 88-125 m, leaders 256-474 m. Seed 5, which this test ran alone
+    // before: 48.8 % (leader 458 m, follower 115 m).
+    let mut pooled = (0usize, 0usize);
+    let mut chance = (0usize, 0usize);
+    let mut worst = f64::INFINITY;
+    for seed in AVOID_SEEDS {
+        let toml = format!(
+            "seed = {seed}\nduration_s = 600.0\n{ELLIPSE}{}{}",
+            dwarf(0, 100.0, 0.0, 0.0),
+            dwarf(1, -250.0, 0.0, 0.0)
+        );
+        let sim = run(&toml, 600);
+        let (leader, follower) = (track(&sim, 0), track(&sim, 1));
+        let n = leader.len().min(follower.len());
+        let within = (0..n)
+            .filter(|&i| {
+                let (a, b) = (leader[i], follower[i]);
+                ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 600.0
+            })
+            .count();
+        let share = within as f64 / n as f64;
+        pooled = (pooled.0 + within, pooled.1 + n);
+        // Chance: how often two robots that do not follow are that close in this arena, the
+        // leader's first five minutes against its own last five (a wanderer paired with an
+        // independent one, the same speed and the same arena).
+        let half = n / 2;
+        let near_self = (0..half)
+            .filter(|&i| {
+                let (a, b) = (leader[i], leader[i + half]);
+                ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 600.0
+            })
+            .count();
+        chance = (chance.0 + near_self, chance.1 + half);
+        let s = sim.summary();
+        let (led_m, fol_m) = (s.robots[0].distance_mm / 1000.0, s.robots[1].distance_mm / 1000.0);
+        println!(
+            "follow, seed {seed}, 600 s: within 600 mm {:.1} % of the time; leader {led_m:.0} m, follower {fol_m:.0} m: bar {}",
+            100.0 * share,
+            if share > FOLLOW_BAR { "met" } else { "not met" }
+        );
+        // The leader really moves (a follower next to a parked Dwarf proves nothing)...
+        assert!(led_m > 100.0, "seed {seed}: leader drove {led_m} m");
+        // ...and the follower keeps up with it, moving itself.
+        assert!(fol_m > 30.0, "seed {seed}: follower drove {fol_m} m");
+        worst = worst.min(share);
+    }
+    let share = pooled.0 as f64 / pooled.1 as f64;
+    let chance = chance.0 as f64 / chance.1 as f64;
     println!(
-        "follow, 600 s: within 600 mm {:.1} % of the time; leader {led_m:.0} m, follower {fol_m:.0} m: bar {}",
+        "follow, seeds 11-18 pooled: within 600 mm {:.1} % of the time (two wanderers by chance: {:.1} %): bar {}",
         100.0 * share,
+        100.0 * chance,
         if share > FOLLOW_BAR { "met" } else { "not met" }
     );
-    // The leader really moves (a follower next to a parked Dwarf proves nothing)...
-    assert!(led_m > 100.0, "leader drove {led_m} m");
-    // ...and the follower keeps up with it, moving itself.
-    assert!(fol_m > 30.0, "follower drove {fol_m} m");
-    assert!(share > FOLLOW_FLOOR, "within following range {share}");
+    // Following is more than being in the same small arena.
+    assert!(share > chance, "follow {share} is no better than chance {chance}");
+    assert!(worst > FOLLOW_FLOOR, "within following range {worst} on the worst seed");
 }
 
 /// "Most of the time" (issue 8): more than half of the pose samples.
 const FOLLOW_BAR: f64 = 0.5;
-/// What follow reaches since each Dwarf has its own clock (docs/hardware.md, Seven Dwarf
-/// clock): 48.8 % within 600 mm on seed 5 (leader 458 m, follower 115 m), below the bar; the
-/// test holds this floor (a regression guard) and prints the bar's verdict. On the ideal
+/// What follow reaches on its worst seed since each Dwarf has its own clock (docs/hardware.md,
+/// Seven Dwarf clock): 45.0 % within 600 mm on seed 18; pooled over seeds 11-18 49.3 %, below
+/// the bar. The test holds this floor (a regression guard, just below the worst seed) and
+/// prints the bar's verdict per seed and pooled. On seed 5 and the ideal
 /// clock (both `phase_t = 0`, `crystal_ppm = 0.0`: lockstep, as before) the same run is within
 /// 600 mm 84.4 % of the time, leader 275 m, follower 164 m (measured once, release). Apart,
 /// the leader drives 1.7 times as far (it no longer hears the follower's pulse as a phantom
 /// at half their separation) and the follower less: in lockstep it heard the leader's own
 /// pulse at half their separation, a beacon out to twice the 521 mm window; apart it hears
 /// only the leader's body (500 mm from its nose) and the odd pulse that falls in its window.
-const FOLLOW_FLOOR: f64 = 0.45;
+const FOLLOW_FLOOR: f64 = 0.43;
 
 /// The share of the arena's 100 mm cells (centres inside the ellipse shrunk by 100 mm, and
 /// more than 140 mm from a pole's centre: where the robot's centre can be) that `track`
