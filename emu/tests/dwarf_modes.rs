@@ -19,6 +19,28 @@ fn run(toml: &str, seconds: u64) -> Sim {
     sim
 }
 
+/// `f` of every seed in `seeds`, each on a thread of its own (the runs are independent, and
+/// one after another the slowest test here was the suite's long pole), in seed order.
+fn per_seed<T: Send>(
+    seeds: std::ops::RangeInclusive<u64>,
+    f: impl Fn(u64) -> T + Sync,
+) -> Vec<(u64, T)> {
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = seeds
+            .map(|seed| {
+                (
+                    seed,
+                    scope.spawn({
+                        let f = &f;
+                        move || f(seed)
+                    }),
+                )
+            })
+            .collect();
+        runs.into_iter().map(|(seed, h)| (seed, h.join().expect("a seed's run panicked"))).collect()
+    })
+}
+
 /// The body centre's track of robot `r` (from the 100 ms pose log).
 fn track(sim: &Sim, r: usize) -> Vec<(f64, f64)> {
     sim.poses.iter().filter(|p| p.robot == r).map(|p| (p.x_mm, p.y_mm)).collect()
@@ -73,57 +95,45 @@ fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
     }
 }
 
-#[test]
-fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
-    // Leader: mode 0 (avoid) wandering the ellipse; follower: mode 1, starting 350 mm behind.
-    // Following range: the pairs see 500 mm from the nose, which stands 100 mm ahead of the
-    // centre, and the leader's body reaches about 65 mm from its centre: centres within 600 mm
-    // leave the leader inside that range. "Most of the time" (issue 8): more than half of the
-    // 100 ms pose samples of ten minutes.
-    //
-    // Seeds (decided 2026-12-22 before these runs were made): one seed (5) was all this test
-    // ran until then, and each seed now draws both Dwarfs' clocks (phase and crystal), which
-    // decide how often the follower hears the leader's pulse; so follow is judged on the same
-    // eight seeds as avoid (11-18), each printed with its verdict, and on all their samples
-    // pooled. Measured (release, on main 9d70951 + this change): seeds 11-18 within 600 mm
-    // 53.3/53.4/47.6/50.5/47.0/49.7/47.9/45.0 % (bar met on 11, 12, 14), pooled 49.3 %: not
-    // met; followers drove 88-125 m, leaders 256-474 m. Seed 5, which this test ran alone
-    // before: 48.8 % (leader 458 m, follower 115 m).
+/// Follow mode behind a leader in `leader_mode`, ten minutes on each of seeds 11-18: prints
+/// each seed's share of the 100 ms pose samples with the centres within 600 mm, and returns
+/// (the share pooled over all seeds, the same pooled for two wanderers by chance, the worst
+/// seed's share).
+///
+/// Following range: the pairs see 500 mm from the nose, which stands 100 mm ahead of the
+/// centre, and the leader's body reaches about 65 mm from its centre: centres within 600 mm
+/// leave the leader inside that range. "Most of the time" (issue 8): more than half of the
+/// samples. Chance: how often two robots that do not follow are that close in this arena, the
+/// leader's first five minutes against its own last five (a wanderer paired with an
+/// independent one, at the same speed in the same arena).
+fn follow_runs(leader_mode: u8) -> (f64, f64, f64) {
     let mut pooled = (0usize, 0usize);
     let mut chance = (0usize, 0usize);
     let mut worst = f64::INFINITY;
-    for seed in AVOID_SEEDS {
+    let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < 600.0;
+    let runs = per_seed(AVOID_SEEDS, |seed| {
+        // The follower (mode 1) starts 350 mm behind the leader.
         let toml = format!(
             "seed = {seed}\nduration_s = 600.0\n{ELLIPSE}{}{}",
-            dwarf(0, 100.0, 0.0, 0.0),
+            dwarf(leader_mode, 100.0, 0.0, 0.0),
             dwarf(1, -250.0, 0.0, 0.0)
         );
         let sim = run(&toml, 600);
         let (leader, follower) = (track(&sim, 0), track(&sim, 1));
         let n = leader.len().min(follower.len());
-        let within = (0..n)
-            .filter(|&i| {
-                let (a, b) = (leader[i], follower[i]);
-                ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 600.0
-            })
-            .count();
+        let within = (0..n).filter(|&i| near(leader[i], follower[i])).count();
+        let half = n / 2;
+        let by_chance = (0..half).filter(|&i| near(leader[i], leader[i + half])).count();
+        let s = sim.summary();
+        let metres = (s.robots[0].distance_mm / 1000.0, s.robots[1].distance_mm / 1000.0);
+        ((within, n), (by_chance, half), metres)
+    });
+    for (seed, ((within, n), (by_chance, half), (led_m, fol_m))) in runs {
         let share = within as f64 / n as f64;
         pooled = (pooled.0 + within, pooled.1 + n);
-        // Chance: how often two robots that do not follow are that close in this arena, the
-        // leader's first five minutes against its own last five (a wanderer paired with an
-        // independent one, the same speed and the same arena).
-        let half = n / 2;
-        let near_self = (0..half)
-            .filter(|&i| {
-                let (a, b) = (leader[i], leader[i + half]);
-                ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 600.0
-            })
-            .count();
-        chance = (chance.0 + near_self, chance.1 + half);
-        let s = sim.summary();
-        let (led_m, fol_m) = (s.robots[0].distance_mm / 1000.0, s.robots[1].distance_mm / 1000.0);
+        chance = (chance.0 + by_chance, chance.1 + half);
         println!(
-            "follow, seed {seed}, 600 s: within 600 mm {:.1} % of the time; leader {led_m:.0} m, follower {fol_m:.0} m: bar {}",
+            "follow a mode-{leader_mode} leader, seed {seed}, 600 s: within 600 mm {:.1} % of the time; leader {led_m:.0} m, follower {fol_m:.0} m: bar {}",
             100.0 * share,
             if share > FOLLOW_BAR { "met" } else { "not met" }
         );
@@ -136,11 +146,34 @@ fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
     let share = pooled.0 as f64 / pooled.1 as f64;
     let chance = chance.0 as f64 / chance.1 as f64;
     println!(
-        "follow, seeds 11-18 pooled: within 600 mm {:.1} % of the time (two wanderers by chance: {:.1} %): bar {}",
+        "follow a mode-{leader_mode} leader, seeds 11-18 pooled: within 600 mm {:.1} % of the time (two wanderers by chance: {:.1} %): bar {}",
         100.0 * share,
         100.0 * chance,
         if share > FOLLOW_BAR { "met" } else { "not met" }
     );
+    (share, chance, worst)
+}
+
+#[test]
+fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
+    // Leader: mode 0 (avoid), full speed, wandering the ellipse.
+    //
+    // Seeds (decided 2026-12-22 before these runs were made): one seed (5) was all this test
+    // ran until then, and each seed now draws both Dwarfs' clocks (phase and crystal), which
+    // decide how often the follower hears the leader's pulse; so follow is judged on the same
+    // eight seeds as avoid (11-18), each printed with its verdict, and on all their samples
+    // pooled. Measured (release, 004a5b9): seeds 11-18 within 600 mm
+    // 53.3/53.4/47.6/50.5/47.0/49.7/47.9/45.0 % (bar met on 11, 12, 14), pooled 49.3 %: not
+    // met; followers drove 88-125 m, leaders 256-474 m; two wanderers by chance 47.4 %, so
+    // behind a full-speed leader follow mode is barely better than chance. Seed 5, which this
+    // test ran alone before: 48.8 % (leader 458 m, follower 115 m).
+    //   Tried once, not kept: a leader slower than the follower's approach (decided from the
+    // table's speeds: follow closes in at F4/F7, about 0.78 m/s on a bearing, while mode 0
+    // runs at F7, 1.0 m/s; mode 6, cautious, wanders at F4 F4, 0.57 m/s). It is no test of
+    // following: the follower holding station at 150-290 mm is inside the cautious leader's
+    // 220 mm margin, so the leader turns away on the spot; seed 11: leader 17 m, follower
+    // 85 m, within 600 mm 3.1 % of the time.
+    let (share, chance, worst) = follow_runs(0);
     // Following is more than being in the same small arena.
     assert!(share > chance, "follow {share} is no better than chance {chance}");
     assert!(worst > FOLLOW_FLOOR, "within following range {worst} on the worst seed");
@@ -249,8 +282,7 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
             "[[obstacle]]\nshape = \"cylinder\"\nx_mm = {x:?}\ny_mm = {y:?}\nradius_mm = 40.0\n"
         );
     }
-    let mut below_floor = Vec::new();
-    for seed in AVOID_SEEDS {
+    let runs = per_seed(AVOID_SEEDS, |seed| {
         let toml = format!(
             "seed = {seed}\nduration_s = 600.0\n{ELLIPSE}{obstacles}{}{}",
             dwarf(0, 0.0, 0.0, 0.0),
@@ -268,24 +300,29 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
                 .filter(|e| e.robot == 0 && e.what.starts_with(&format!("collision {what}")))
                 .count()
         };
-        println!(
-            "  seed {seed} robot 0 contacts: {} wall, {} pole, {} the other Dwarf",
-            hits("wall"),
-            hits("obstacle"),
-            hits("robot")
-        );
         let bar = m >= AVOID_MIN_M
             && per_100_m <= AVOID_MAX_CONTACTS_PER_100_M
             && cov >= AVOID_MIN_COVERAGE;
-        println!(
-            "avoid among poles, seed {seed}: {m:.0} m, {} contacts ({per_100_m:.1} per 100 m), {:.0} % of cells: bar {}; the other Dwarf {:.0} m, {} contacts",
+        let report = format!(
+            "  seed {seed} robot 0 contacts: {} wall, {} pole, {} the other Dwarf\n\
+             avoid among poles, seed {seed}: {m:.0} m, {} contacts ({per_100_m:.1} per 100 m), {:.0} % of cells: bar {}; the other Dwarf {:.0} m, {} contacts",
+            hits("wall"),
+            hits("obstacle"),
+            hits("robot"),
             r.collisions,
             100.0 * cov,
             if bar { "met" } else { "not met" },
             s.robots[1].distance_mm / 1000.0,
             s.robots[1].collisions
         );
-        if m < FLOOR_MIN_M || per_100_m > FLOOR_MAX_CONTACTS_PER_100_M || cov < FLOOR_MIN_COVERAGE {
+        let below =
+            m < FLOOR_MIN_M || per_100_m > FLOOR_MAX_CONTACTS_PER_100_M || cov < FLOOR_MIN_COVERAGE;
+        (report, below)
+    });
+    let mut below_floor = Vec::new();
+    for (seed, (report, below)) in runs {
+        println!("{report}");
+        if below {
             below_floor.push(seed);
         }
     }
