@@ -133,15 +133,20 @@ pub struct LearnerHardware {
 }
 
 /// The CPU's view of the board during a run: the hardware plus the world around it.
-pub struct LearnerBus<'a, S: Surroundings> {
+///
+/// The world is a trait object, not a type parameter: the board asks it for echoes only at a
+/// ping's start (tens of times a second), and so the core's step over this bus is compiled
+/// once, here, not again in every crate that runs a learner with a world of its own (each
+/// test binary did, a minute of the build each with one codegen unit).
+pub struct LearnerBus<'a> {
     pub hw: &'a mut LearnerHardware,
-    pub env: &'a mut S,
+    pub env: &'a mut dyn Surroundings,
     /// A stable port was read (see [`super::spin`]): the run may try to skip a polling loop.
     stable_read: bool,
 }
 
-impl<'a, S: Surroundings> LearnerBus<'a, S> {
-    pub fn new(hw: &'a mut LearnerHardware, env: &'a mut S) -> Self {
+impl<'a> LearnerBus<'a> {
+    pub fn new(hw: &'a mut LearnerHardware, env: &'a mut dyn Surroundings) -> Self {
         LearnerBus { hw, env, stable_read: false }
     }
 }
@@ -330,7 +335,7 @@ impl LearnerHardware {
     /// An `OUT`. A ping's outcome is fixed by what the set hears from the moment it starts,
     /// so a write that sets the sonar's `CTRL.START` first asks the world for that set's echo
     /// profile at this T-state.
-    fn port_write<S: Surroundings>(&mut self, env: &mut S, port: u16, value: u8, t: Tstates) {
+    fn port_write(&mut self, env: &mut dyn Surroundings, port: u16, value: u8, t: Tstates) {
         let Some((dev, offset)) = portmap::decode(port as u8) else {
             return;
         };
@@ -365,7 +370,7 @@ fn power_on_ram(seed: u64) -> Box<[u8]> {
     ram
 }
 
-impl<S: Surroundings> Bus for LearnerBus<'_, S> {
+impl Bus for LearnerBus<'_> {
     #[inline]
     fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
         let hw = &mut *self.hw;
@@ -438,6 +443,12 @@ impl LearningRobot {
 
     /// Runs one CPU step (see [`Z80::step`]).
     pub fn step<S: Surroundings>(&mut self, env: &mut S) -> u32 {
+        self.step_in(env)
+    }
+
+    // The generic entry points above and below only turn the world into a trait object:
+    // the bodies (and the core's step over `LearnerBus`) are compiled once, in this crate.
+    fn step_in(&mut self, env: &mut dyn Surroundings) -> u32 {
         let mut bus = LearnerBus::new(&mut self.hw, env);
         self.cpu.step(&mut bus)
     }
@@ -457,6 +468,10 @@ impl LearningRobot {
         env: &mut S,
         spin: bool,
     ) -> u64 {
+        self.run_until_in(until, env, spin)
+    }
+
+    fn run_until_in(&mut self, until: Tstates, env: &mut dyn Surroundings, spin: bool) -> u64 {
         let mut skipped = 0;
         while self.cpu.t < until {
             if self.cpu.regs.halted {
@@ -479,7 +494,7 @@ impl LearningRobot {
     /// [`Recorder`] and, if it proves a fixed point, accounts for every further turn that ends
     /// before anything the loop reads can change (see [`super::spin`]); how many.
     #[inline(never)]
-    fn skip_spin<S: Surroundings>(&mut self, until: Tstates, env: &mut S) -> u64 {
+    fn skip_spin(&mut self, until: Tstates, env: &mut dyn Surroundings) -> u64 {
         let Some(turn) = self.prove_turn(until, env) else {
             return 0;
         };
@@ -506,7 +521,7 @@ impl LearningRobot {
 
     /// Steps on from PC `p` (just after a stable read) through a [`Recorder`] until a step that
     /// reads a stable port ends at `p` again; the turn, if it is a fixed point.
-    fn prove_turn<S: Surroundings>(&mut self, until: Tstates, env: &mut S) -> Option<Turn> {
+    fn prove_turn(&mut self, until: Tstates, env: &mut dyn Surroundings) -> Option<Turn> {
         let before = self.cpu.clone();
         let mut bus = LearnerBus::new(&mut self.hw, env);
         let mut rec = Recorder::new(&mut bus);
@@ -537,6 +552,17 @@ impl LearningRobot {
         until: Tstates,
         env: &mut S,
         probe: &mut P,
+    ) -> Stopped {
+        // `&mut P` is a sized probe (the blanket impl), whatever `P` is.
+        let mut probe = probe;
+        self.run_probed_in(until, env, &mut probe)
+    }
+
+    fn run_probed_in(
+        &mut self,
+        until: Tstates,
+        env: &mut dyn Surroundings,
+        probe: &mut dyn Probe,
     ) -> Stopped {
         let mut own = self.hw.trace.replace(BusTrace::new(TraceFilter::All, usize::MAX));
         let mut stopped = Stopped::Time;

@@ -25,7 +25,6 @@
 //! to plain stepping, machine state compared at many points, in `emu/tests/spin_skip.rs`.
 
 use super::learner::LearnerBus;
-use super::Surroundings;
 use crate::bus::Bus;
 use crate::time::Tstates;
 use crate::z80::Z80;
@@ -50,8 +49,8 @@ pub(crate) fn stable_port(port: u16) -> Option<DeviceId> {
 }
 
 /// A bus that passes everything to the board's own and notes what would spoil a proof.
-pub(crate) struct Recorder<'b, 'a, S: Surroundings> {
-    pub bus: &'b mut LearnerBus<'a, S>,
+pub(crate) struct Recorder<'b, 'a> {
+    pub bus: &'b mut LearnerBus<'a>,
     /// Something happened that a skipped turn could not repeat exactly.
     pub spoiled: bool,
     /// The last step read a stable port.
@@ -61,8 +60,8 @@ pub(crate) struct Recorder<'b, 'a, S: Surroundings> {
     pub n_reads: usize,
 }
 
-impl<'b, 'a, S: Surroundings> Recorder<'b, 'a, S> {
-    pub fn new(bus: &'b mut LearnerBus<'a, S>) -> Self {
+impl<'b, 'a> Recorder<'b, 'a> {
+    pub fn new(bus: &'b mut LearnerBus<'a>) -> Self {
         Recorder {
             bus,
             spoiled: false,
@@ -73,7 +72,7 @@ impl<'b, 'a, S: Surroundings> Recorder<'b, 'a, S> {
     }
 }
 
-impl<S: Surroundings> Bus for Recorder<'_, '_, S> {
+impl Bus for Recorder<'_, '_> {
     fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
         let after_ed = self.bus.hw.last_fetch_was_ed;
         let op = self.bus.fetch(addr, t);
