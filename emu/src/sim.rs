@@ -175,7 +175,10 @@ impl SimRobot {
 }
 
 /// One direction of an infrared link and its error process.
-#[derive(Clone, Debug)]
+///
+/// Links are made when first needed ([`Sim::link`]): a link is the same whenever it is
+/// made, since nothing touches it until its first bit (see [`Sim::exchange_ir`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Link {
     pub tx: usize,
     pub rx: usize,
@@ -241,7 +244,13 @@ pub enum SimError {
 pub struct Sim {
     pub world: World,
     pub robots: Vec<SimRobot>,
+    /// The infrared links made so far (every link that has carried a bit; all of them after
+    /// [`Sim::set_all_pairs`]), in the order they were made. Every other direction between
+    /// two learning robots is in the state [`Sim::link`] makes it in.
     pub links: Vec<Link>,
+    /// The scenario's loss process, every link's before its state is drawn
+    /// ([`crate::scenario::Scenario::ir_loss`]).
+    pub(crate) link_loss: GilbertElliott,
     pub now: Tstates,
     pub sonar_params: SonarParams,
     pub ir_params: IrParams,
@@ -384,6 +393,7 @@ pub(crate) struct SavedSim {
     pub world: World,
     pub robots: Vec<SimRobot>,
     pub links: Vec<Link>,
+    pub link_loss: GilbertElliott,
     pub now: Tstates,
     pub sonar_params: SonarParams,
     pub ir_params: IrParams,
@@ -421,6 +431,16 @@ fn link_stream(tx: usize, rx: usize) -> u64 {
     } else {
         LINK_STREAM_WIDE + (tx << 20) + rx
     }
+}
+
+/// The link from `tx` to `rx` as it starts: its own stream, the scenario's loss process
+/// `loss` in a state drawn from its stationary distribution (one draw), nothing sent.
+fn new_link(seed: u64, loss: GilbertElliott, tx: usize, rx: usize) -> Link {
+    let stream = link_stream(tx, rx);
+    let mut rng = Pcg32::new(derive_seed(seed, stream), stream);
+    let mut loss = loss;
+    loss.randomise(&mut rng);
+    Link { tx, rx, loss, rng, period: None, bits_sent: 0, bits_flipped: 0 }
 }
 
 fn load_image(
@@ -531,33 +551,13 @@ impl Sim {
             };
             robots.push(robot);
         }
-        let mut links = Vec::new();
-        let learners: Vec<usize> =
-            (0..robots.len()).filter(|&i| robots[i].kind == RobotKind::Learning).collect();
-        for &tx in &learners {
-            for &rx in &learners {
-                if tx != rx {
-                    let stream = link_stream(tx, rx);
-                    let mut rng = Pcg32::new(derive_seed(scenario.seed, stream), stream);
-                    // The scenario's loss process ([infrared], default: 10% of packets).
-                    let mut loss = scenario.ir_loss;
-                    loss.randomise(&mut rng);
-                    links.push(Link {
-                        tx,
-                        rx,
-                        loss,
-                        rng,
-                        period: None,
-                        bits_sent: 0,
-                        bits_flipped: 0,
-                    });
-                }
-            }
-        }
         Ok(Sim {
             world,
             robots,
-            links,
+            // Made as they are first heard ([`Sim::exchange_ir`]).
+            links: Vec::new(),
+            // The scenario's loss process ([infrared], default: 10% of packets).
+            link_loss: scenario.ir_loss,
             now: Tstates::ZERO,
             sonar_params: SonarParams::default(),
             ir_params: IrParams::default(),
@@ -589,6 +589,7 @@ impl Sim {
             world: saved.world,
             robots: saved.robots,
             links: saved.links,
+            link_loss: saved.link_loss,
             now: saved.now,
             sonar_params: saved.sonar_params,
             ir_params: saved.ir_params,
@@ -655,8 +656,65 @@ impl Sim {
     /// Other robots looked up by trying every one (`true`) or in a grid (`false`, the
     /// default): the results are identical (tested); the all-pairs path is the reference
     /// and the baseline of `robo80 bench --world`.
+    /// The all-pairs path also makes every link at once, as the simulation did before links
+    /// were made on first need (the reference the lazy links must match).
     pub fn set_all_pairs(&mut self, all_pairs: bool) {
         self.all_pairs = all_pairs;
+        if all_pairs {
+            let made: std::collections::BTreeSet<(usize, usize)> =
+                self.links.iter().map(|l| (l.tx, l.rx)).collect();
+            let n = self.robots.len();
+            for tx in 0..n {
+                for rx in 0..n {
+                    if self.may_link(tx, rx) && !made.contains(&(tx, rx)) {
+                        self.links.push(new_link(self.seed, self.link_loss, tx, rx));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether robot `tx` can send to robot `rx` by infrared (two learning robots).
+    fn may_link(&self, tx: usize, rx: usize) -> bool {
+        let learning = |i: usize| self.robots.get(i).is_some_and(|r| r.kind == RobotKind::Learning);
+        tx != rx && learning(tx) && learning(rx)
+    }
+
+    /// The link from robot `tx` to robot `rx` as it is now: the one made, or (not yet
+    /// needed) the link as it starts, which is the state it is in (a link is not touched
+    /// before its first bit). `None` between robots that cannot link.
+    pub fn link(&self, tx: usize, rx: usize) -> Option<Link> {
+        match self.links.iter().find(|l| l.tx == tx && l.rx == rx) {
+            Some(l) => Some(l.clone()),
+            None => self.may_link(tx, rx).then(|| new_link(self.seed, self.link_loss, tx, rx)),
+        }
+    }
+
+    /// Every link, made or not, by transmitter then receiver (the all-pairs view: n^2 of
+    /// them; for tests and reports).
+    pub fn all_links(&self) -> Vec<Link> {
+        let made: BTreeMap<(usize, usize), &Link> =
+            self.links.iter().rev().map(|l| ((l.tx, l.rx), l)).collect();
+        let n = self.robots.len();
+        let fresh = |tx, rx| new_link(self.seed, self.link_loss, tx, rx);
+        (0..n)
+            .flat_map(|tx| (0..n).map(move |rx| (tx, rx)))
+            .filter(|&(tx, rx)| self.may_link(tx, rx))
+            .map(|(tx, rx)| made.get(&(tx, rx)).map_or_else(|| fresh(tx, rx), |l| (*l).clone()))
+            .collect()
+    }
+
+    /// The links a snapshot holds: those whose state differs from how they start, by
+    /// transmitter then receiver (the rest are made again as they start when needed), so a
+    /// run with its links made lazily and one with all made at once save the same.
+    pub(crate) fn saved_links(&self) -> Vec<&Link> {
+        let mut v: Vec<&Link> = self
+            .links
+            .iter()
+            .filter(|l| **l != new_link(self.seed, self.link_loss, l.tx, l.rx))
+            .collect();
+        v.sort_by_key(|l| (l.tx, l.rx));
+        v
     }
 
     /// Runs the simulation to `until` while `probe` watches learning robot `robot` step by
@@ -759,19 +817,40 @@ impl Sim {
     /// quantum that can reach them before then ([`QuantumRun::run`]).
     fn run_machines(&mut self, end: Tstates) {
         let start_known = self.start_known();
-        let q = QuantumRun {
-            world: &self.world,
-            grid: self.grid_live.then_some(&self.sensor_grid),
-            params: &self.sonar_params,
-            heard: Heard { pings: &self.pings, index: self.ping_index.as_ref() },
-            near: &self.near,
-            end,
-            threads: self.options.threads,
-        };
+        let (q, robots, earlier) = self.quantum_parts(end);
         let mut seats: Vec<Seat<'_>> =
-            self.robots.iter_mut().map(|r| (&mut r.machine, r.transducers.as_slice())).collect();
-        let sent = q.run(&mut seats, &self.new_pings, &start_known);
+            robots.iter_mut().map(|r| (&mut r.machine, r.transducers.as_slice())).collect();
+        let sent = q.run(&mut seats, earlier, &start_known);
         self.new_pings.extend(sent);
+    }
+
+    /// The open quantum's run, sharing the world, the pings and the near field, beside the
+    /// robots (borrowed apart, for their machines) and the quantum's pings so far: one
+    /// borrow of the `Sim` split by field, which a method returning only the run could not.
+    fn quantum_parts(&mut self, end: Tstates) -> (QuantumRun<'_>, &mut [SimRobot], &[Ping]) {
+        let Sim {
+            world,
+            robots,
+            sonar_params,
+            options,
+            pings,
+            new_pings,
+            sensor_grid,
+            grid_live,
+            ping_index,
+            near,
+            ..
+        } = self;
+        let q = QuantumRun {
+            world,
+            grid: grid_live.then_some(&*sensor_grid),
+            params: sonar_params,
+            heard: Heard { pings, index: ping_index.as_ref() },
+            near,
+            end,
+            threads: options.threads,
+        };
+        (q, robots, new_pings)
     }
 
     /// Per robot, the other robots' pings of the open quantum its state was run with.
@@ -787,29 +866,21 @@ impl Sim {
     /// its run knows them, so it runs as [`Sim::run_machines`] would run it.
     fn look_ahead(&mut self, robot: usize, end: Tstates) {
         let start_known = self.start_known();
-        let mut machines: Vec<Machine> = self.robots.iter().map(|r| r.machine.clone()).collect();
-        let q = QuantumRun {
-            world: &self.world,
-            grid: self.grid_live.then_some(&self.sensor_grid),
-            params: &self.sonar_params,
-            heard: Heard { pings: &self.pings, index: self.ping_index.as_ref() },
-            near: &self.near,
-            end,
-            threads: self.options.threads,
-        };
+        let (q, robots, earlier) = self.quantum_parts(end);
+        let mut machines: Vec<Machine> = robots.iter().map(|r| r.machine.clone()).collect();
         let mut seats: Vec<Seat<'_>> = machines
             .iter_mut()
-            .zip(&self.robots)
+            .zip(robots.iter())
             .map(|(m, r)| (m, r.transducers.as_slice()))
             .collect();
-        let mut all = q.run(&mut seats, &self.new_pings, &start_known);
+        let mut all = q.run(&mut seats, earlier, &start_known);
         drop(seats);
-        all.extend_from_slice(&self.new_pings);
+        all.extend_from_slice(earlier);
         sort_pings(&mut all);
-        let known = self.near.known_for(robot, &all, end);
+        let known = q.near.known_for(robot, &all, end);
         let deliver: Vec<Ping> =
             known.iter().filter(|p| !start_known[robot].contains(p)).copied().collect();
-        if let Some(r) = self.robots.get_mut(robot) {
+        if let Some(r) = robots.get_mut(robot) {
             q.hear_now(robot, &mut r.machine, &r.transducers, &deliver);
         }
         if let Some(k) = self.known.get_mut(robot) {
@@ -885,10 +956,13 @@ impl Sim {
     /// Phase 2: each transmitter's bits of the quantum go to the receivers that hear it
     /// (clear line of sight, carrier above the squelch: [`world::infrared`]), each through its
     /// link's error process. Receivers beyond [`world::infrared::max_range_mm`] are not
-    /// looked at (found through the sensors' grid); the all-pairs path tries every link of
-    /// the transmitter. Both visit the heard links in ascending receiver order, so the
-    /// results are the same (tested). A link not heard is not touched: its loss chain and
-    /// stream wait, and catch up in one jump when it is heard again.
+    /// looked at (found through the sensors' grid); the all-pairs path tries every robot.
+    /// Both visit the heard receivers in ascending order, so the results are the same
+    /// (tested). A link not heard is not touched: its loss chain and stream wait, and catch
+    /// up in one jump when it is heard again. So a link is made when it is first heard, in
+    /// the state it was made in (its own stream, one draw): the state a link made with the
+    /// simulation has then, since nothing touched it before ([`Sim::set_all_pairs`] makes
+    /// them all at once; tested equal).
     fn exchange_ir(&mut self, end: Tstates) {
         if self.links_by_tx.len() != self.robots.len()
             || self.links_by_tx.iter().map(Vec::len).sum::<usize>() != self.links.len()
@@ -905,6 +979,7 @@ impl Sim {
             }
         };
         let mut near = Vec::new();
+        let mut heard_rx = Vec::new();
         let mut heard = Vec::new();
         for tx in 0..self.robots.len() {
             let bits = self.robots[tx].machine.take_ir_bits(end);
@@ -915,30 +990,46 @@ impl Sim {
             let room = IR_LOG_BITS.saturating_sub(log.len());
             log.extend(bits.iter().take(room));
             let grid = self.grid_live.then_some(&self.sensor_grid);
-            let from = &self.links_by_tx[tx];
-            heard.clear();
-            let mut offer = |li: usize| {
-                let rx = self.links[li].rx;
-                let (a, b) = (&self.world.robots[tx].pose, &self.world.robots[rx].pose);
-                // The free-space budget first: the line of sight only where it could matter.
-                let free = world::infrared::link(a, b, &self.ir_params, true);
-                if free.heard && self.world.ir_line_of_sight_in(tx, rx, &self.ir_params, grid) {
-                    heard.push((li, free.bit_error_probability));
-                }
-            };
             match grid {
                 Some(g) if max_range_mm.is_finite() => {
                     // A robot's pose lies inside its footprint's bounding circle.
                     let r = max_range_mm + 2.0 * g.max_radius_mm();
                     g.near(self.world.robots[tx].pose.position(), r, &mut near);
-                    for &rx in &near {
-                        let at = from.partition_point(|&(r, _)| r < rx);
-                        for &(_, li) in from[at..].iter().take_while(|&&(r, _)| r == rx) {
-                            offer(li);
-                        }
-                    }
                 }
-                _ => from.iter().for_each(|&(_, li)| offer(li)),
+                _ => {
+                    near.clear();
+                    near.extend(0..self.robots.len());
+                }
+            }
+            let from = &self.links_by_tx[tx];
+            heard_rx.clear();
+            for &rx in &near {
+                let at = from.partition_point(|&(r, _)| r < rx);
+                let made = from.get(at).is_some_and(|&(r, _)| r == rx);
+                if !made && !self.may_link(tx, rx) {
+                    continue;
+                }
+                let (a, b) = (&self.world.robots[tx].pose, &self.world.robots[rx].pose);
+                // The free-space budget first: the line of sight only where it could matter.
+                let free = world::infrared::link(a, b, &self.ir_params, true);
+                if free.heard && self.world.ir_line_of_sight_in(tx, rx, &self.ir_params, grid) {
+                    heard_rx.push((rx, free.bit_error_probability));
+                }
+            }
+            heard.clear();
+            for &(rx, p_channel) in &heard_rx {
+                let from = &mut self.links_by_tx[tx];
+                let at = from.partition_point(|&(r, _)| r < rx);
+                if from.get(at).is_none_or(|&(r, _)| r != rx) {
+                    from.insert(at, (rx, self.links.len()));
+                    self.links.push(new_link(self.seed, self.link_loss, tx, rx));
+                }
+                heard.extend(
+                    from[at..]
+                        .iter()
+                        .take_while(|&&(r, _)| r == rx)
+                        .map(|&(_, li)| (li, p_channel)),
+                );
             }
             for &(li, p_channel) in &heard {
                 let rx = self.links[li].rx;

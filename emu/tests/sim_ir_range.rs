@@ -85,8 +85,9 @@ fn learners(w_mm: f64, h_mm: f64, poses: &[Pose]) -> Scenario {
     sc
 }
 
-fn link(sim: &Sim, tx: usize, rx: usize) -> &Link {
-    sim.links.iter().find(|l| l.tx == tx && l.rx == rx).unwrap()
+/// The link from `tx` to `rx`, made or (never heard yet) as it starts.
+fn link(sim: &Sim, tx: usize, rx: usize) -> Link {
+    sim.link(tx, rx).unwrap()
 }
 
 /// Runs `sim` to `until_ms`, putting robot i back at `hold[i]` (when given) every quantum,
@@ -154,8 +155,10 @@ fn grid_and_all_pairs_links_are_identical_and_out_of_range_links_carry_nothing()
     };
     let grid = run(false, 1);
     for other in [run(true, 1), run(false, 2)] {
-        assert_eq!(grid.links.len(), other.links.len());
-        for (a, b) in grid.links.iter().zip(&other.links) {
+        let (ga, oa) = (grid.all_links(), other.all_links());
+        assert_eq!(ga.len(), 12 * 11, "one link per direction between two learners");
+        assert_eq!(ga.len(), oa.len());
+        for (a, b) in ga.iter().zip(&oa) {
             assert_eq!(link_state(a), link_state(b));
         }
         for (a, b) in grid.robots.iter().zip(&other.robots) {
@@ -167,7 +170,7 @@ fn grid_and_all_pairs_links_are_identical_and_out_of_range_links_carry_nothing()
     // the range (or behind a third robot) nothing.
     let max = max_range_mm(&IrParams::default());
     let (mut near, mut far) = (0, 0);
-    for l in &grid.links {
+    for l in &grid.all_links() {
         let d = poses[l.tx].position().distance(poses[l.rx].position());
         let keyed = grid.robots[l.tx].ir_tx_log.len() as u64;
         assert!(keyed > 0, "robot {} sent in 3 s", l.tx);
@@ -209,7 +212,7 @@ fn a_link_out_of_range_and_back_is_deterministic_and_independent_of_the_crowd() 
         assert!(sim.robots[0].ir_tx_log.len() > keyed_before, "robot 0 sent while away");
         run_held(&mut sim, 8000, &[Some(a), Some(b)]);
         let l = link(&sim, 0, 1);
-        (before, during, l.bits_sent, link_state(l), sim.robots[0].ir_tx_log.clone())
+        (before, during, l.bits_sent, link_state(&l), sim.robots[0].ir_tx_log.clone())
     };
     let alone = run(2, false, 1);
     let (before, during, after, _, _) = &alone;

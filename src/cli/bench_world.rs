@@ -78,7 +78,8 @@ fn thread_cpu_s() -> Option<f64> {
 struct Timing {
     wall_s: f64,
     cpu_s: Option<f64>,
-    /// Links that carried at least one bit in the timed part, and all links.
+    /// Links that carried at least one bit in the timed part, and all links (one per
+    /// direction between two learning robots, made or not: [`Sim::link`]).
     links_heard: usize,
     links: usize,
 }
@@ -110,8 +111,17 @@ fn time_world(
     Ok(Timing {
         wall_s: t0.elapsed().as_secs_f64(),
         cpu_s,
-        links_heard: sim.links.iter().zip(&sent_before).filter(|(l, &b)| l.bits_sent > b).count(),
-        links: sim.links.len(),
+        // Links are made as they are first heard: one made while timed had sent nothing before.
+        links_heard: sim
+            .links
+            .iter()
+            .enumerate()
+            .filter(|&(k, l)| l.bits_sent > sent_before.get(k).copied().unwrap_or(0))
+            .count(),
+        links: {
+            let learners = sc.robots.iter().filter(|r| r.kind == RobotKind::Learning).count();
+            learners * learners.saturating_sub(1)
+        },
     })
 }
 

@@ -41,6 +41,11 @@ pub fn sim_state(sim: &Sim) -> SimState {
         next_record_t: sim.next_record_t,
         sonar_model: sonar_model(&sim.sonar_params),
         infrared_model: ir_model(&sim.ir_params),
+        link_loss: LinkLossState {
+            p_good_to_bad: sim.link_loss.p_good_to_bad,
+            p_bad_to_good: sim.link_loss.p_bad_to_good,
+            error_in_bad: sim.link_loss.error_in_bad,
+        },
         world: WorldState {
             arenas: w
                 .arenas
@@ -64,7 +69,7 @@ pub fn sim_state(sim: &Sim) -> SimState {
             bodies: w.robots.iter().map(body).collect(),
         },
         robots: sim.robots.iter().map(robot).collect(),
-        links: sim.links.iter().map(link).collect(),
+        links: sim.saved_links().into_iter().map(link).collect(),
         pings: sim.pings.iter().map(ping).collect(),
         new_pings: sim.new_pings.iter().map(ping).collect(),
         events: sim
@@ -296,7 +301,8 @@ fn dwarf(d: &SevenDwarf) -> DwarfState {
     }
 }
 
-fn link(l: &Link) -> LinkState {
+/// A link as the file holds it.
+pub fn link(l: &Link) -> LinkState {
     LinkState {
         tx: l.tx as u32,
         rx: l.rx as u32,
@@ -408,6 +414,12 @@ pub fn sim(s: &SimState) -> Res<Sim> {
         world,
         robots,
         links,
+        link_loss: GilbertElliott {
+            p_good_to_bad: s.link_loss.p_good_to_bad,
+            p_bad_to_good: s.link_loss.p_bad_to_good,
+            error_in_bad: s.link_loss.error_in_bad,
+            bad: false,
+        },
         now: Tstates(s.now_t),
         sonar_params: SonarParams {
             rays: m.rays as usize,

@@ -46,8 +46,9 @@ pub const FORMAT: &str = "robo80-snapshot";
 /// History: 1 = serde of the internal types (up to December 2026); 2 = this schema; 3 = a
 /// ping in flight names its set, the sonar keeps its listening set's noise at the ping's start
 /// (cross-talk heard while listening); 4 = a Dwarf's sonar keeps its clock (power-on phase,
-/// crystal error).
-pub const VERSION: u32 = 4;
+/// crystal error); 5 = links are made when first heard: `link_loss` (the process each starts
+/// from) and only the links not as they start.
+pub const VERSION: u32 = 5;
 
 #[derive(Deserialize)]
 struct Header {
@@ -269,6 +270,7 @@ fn check(sim: &Sim) -> Result<(), String> {
         }
         check_loss(&l.loss, &format!("sim.links[{i}]"))?;
     }
+    check_loss(&sim.link_loss, "sim.link_loss")?;
     for (list, pings) in [("pings", &sim.pings), ("new_pings", &sim.new_pings)] {
         if pings.len() > MAX_PINGS_PER_ROBOT * n {
             return fail(

@@ -48,11 +48,13 @@ pub struct SimState {
     pub sonar_model: SonarModelState,
     /// [struct] the infrared link budget
     pub infrared_model: IrModelState,
+    /// [struct] the loss process every infrared link starts from (the scenario's)
+    pub link_loss: LinkLossState,
     /// [struct] arenas, obstacles and the robots' bodies
     pub world: WorldState,
     /// [struct] the robots' electronics, in the scenario's order
     pub robots: Vec<RobotState>,
-    /// [struct] every direction of every infrared link
+    /// [struct] the infrared links not as they start, by transmitter then receiver (the others are made from `seed` and `link_loss` when first heard)
     pub links: Vec<LinkState>,
     /// [struct] sonar pings of earlier quanta still in flight (cross-talk)
     pub pings: Vec<PingState>,
@@ -462,6 +464,19 @@ pub struct TransducerState {
     pub angle_rad: f64,
     /// [deg] full -6 dB pulse-echo beam width
     pub beam_width_deg: f64,
+}
+
+/// The loss process of a link as it starts, before its state is drawn from the stationary
+/// distribution on its own stream.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkLossState {
+    /// [1] Gilbert-Elliott: probability per bit period of Good to Bad
+    pub p_good_to_bad: f64,
+    /// [1] Gilbert-Elliott: probability per bit period of Bad to Good
+    pub p_bad_to_good: f64,
+    /// [1] bit error probability added in the Bad state
+    pub error_in_bad: f64,
 }
 
 /// One direction of an infrared link and its error process.

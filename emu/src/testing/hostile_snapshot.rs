@@ -56,7 +56,13 @@ pub fn base_snapshot(ms: u64) -> Value {
     let sc = Scenario::parse(MIXED_SCENARIO, "mixed.toml").expect("the mixed scenario loads");
     let mut sim = Sim::new(&sc, SimOptions::default()).expect("the mixed scenario builds");
     sim.run_until(Tstates::from_ms(ms), |_| {});
-    serde_json::from_slice(&crate::snapshot::to_bytes(&sim)).expect("a snapshot is JSON")
+    let mut doc: Value =
+        serde_json::from_slice(&crate::snapshot::to_bytes(&sim)).expect("a snapshot is JSON");
+    // Every link, also those still as they start (a file may hold them; a save leaves them
+    // out, and early in a run no link has been heard), so the links' fields are edited too.
+    let links: Vec<_> = sim.all_links().iter().map(crate::snapshot::convert::link).collect();
+    doc["sim"]["links"] = serde_json::to_value(links).expect("links are JSON");
+    doc
 }
 
 /// Every place to edit, as JSON pointers: every leaf, and every list as a whole. A list of
