@@ -374,3 +374,69 @@ fn a_learning_robot_hears_its_neighbours_wall_echo_through_the_cpu() {
     // 681 mm): 500 mm, count 730 as for a lone wall (peripherals/tests/sonar.rs).
     assert!((729..=731).contains(&ca), "A latched {ca} ({:.1} mm)", ca as f64 * 0.686);
 }
+
+/// `bistatic::sealed_apart` lets `crosstalk::add_heard` leave out the bistatic trace of a
+/// ping between two robots in separate arenas. It must only say so where the full trace
+/// finds nothing: robots at random poses in the paper's two ellipses (200 mm apart) and, as
+/// a control, in the same ellipse, where the trace does find echoes (so a `sealed_apart` that
+/// said yes there would fail here: checked by dropping its same-arena test).
+#[test]
+fn sealed_apart_only_where_the_full_bistatic_trace_hears_nothing() {
+    use rand_core::{RngCore, SeedableRng};
+    use robo80_emu::world::bistatic::{add_bistatic, sealed_apart, Placed};
+    use robo80_emu::world::sonar::WorldScene;
+    use robo80_emu::world::{Chassis, Obstacle, Pose, Target};
+    let mut rng = rand_pcg::Pcg32::seed_from_u64(14);
+    let mut unit = move || (rng.next_u32() as f64) / (u32::MAX as f64);
+    let p = SonarParams::default();
+    let (mut sealed, mut open_heard) = (0, 0);
+    for case in 0..400 {
+        let mut w = World::paper_arenas();
+        let same = case % 4 == 3;
+        let centre = |k: usize| if k == 0 || same { -1000.0 } else { 1000.0 };
+        for k in 0..2 {
+            // Anywhere in the ellipse, some of them with the transducer at the wall.
+            let (r, th) = (unit().sqrt() * 0.9, unit() * std::f64::consts::TAU);
+            let pose = Pose::new(
+                centre(k) + r * 800.0 * th.cos(),
+                r * 560.0 * th.sin(),
+                unit() * std::f64::consts::TAU,
+            );
+            w.add_robot(Chassis::LEARNING, pose, if same { 0 } else { k });
+        }
+        let place = |k: usize, angle_deg: f64| {
+            let pose = w.robots[k].pose;
+            let (s, c) = pose.heading_rad.sin_cos();
+            Placed {
+                origin: pose.position() + DVec2::new(100.0 * c, 100.0 * s),
+                axis_rad: pose.heading_rad + angle_deg.to_radians(),
+                beam_width_deg: 40.0,
+            }
+        };
+        let (a, b) = (place(0, 0.0), place(1, 45.0 * (case % 3) as f64 - 45.0));
+        // The ping started from 3 ms before the listener's to 1 ms after (8,000 T a ms).
+        let lead_mm = (unit() * 4.0 - 3.0) * 8_000.0 * SOUND_MM_PER_T;
+        let tx = WorldScene { world: &w, exclude: Some(0), grid: None };
+        let rx = WorldScene { world: &w, exclude: Some(1), grid: None };
+        let mut out = Vec::new();
+        add_bistatic(&tx, &rx, Some(Target::Robot(1)), &a, &b, lead_mm, &p, &mut out);
+        if sealed_apart(&w, 0, a.origin, 1, b.origin) {
+            sealed += 1;
+            assert!(out.is_empty(), "case {case}: sealed apart, yet heard {out:?}");
+        } else if same && !out.is_empty() {
+            open_heard += 1;
+        }
+        // A bridge between the two arenas (an obstacle reaching into both) or both robots in
+        // one arena: never sealed.
+        w.obstacles.push(Obstacle::Cylinder {
+            centre: DVec2::ZERO,
+            radius_mm: 150.0,
+            height_mm: 120.0,
+        });
+        assert!(!sealed_apart(&w, 0, a.origin, 1, b.origin), "case {case}: bridged");
+    }
+    // Hand count: 300 cases in two arenas, all but those with a transducer within 1 mm of
+    // its wall (none by construction: at most 0.9 of the way out) are sealed.
+    assert_eq!(sealed, 300, "sealed cases");
+    assert!(open_heard > 20, "same-arena cases that heard something: {open_heard}");
+}

@@ -460,8 +460,9 @@ impl LearningRobot {
         self.run_until_with(until, env, true);
     }
 
-    /// [`LearningRobot::run_until`] with the polling-loop skip on or off (off: every turn
-    /// stepped; the reference the skip is tested against). Returns the turns skipped.
+    /// [`LearningRobot::run_until`] with its accelerators on or off (off: every turn of a
+    /// polling loop stepped, and a HALT brings the devices up to date before every skip; the
+    /// reference the accelerators are tested against). Returns the turns skipped.
     pub fn run_until_with<S: Surroundings>(
         &mut self,
         until: Tstates,
@@ -475,7 +476,7 @@ impl LearningRobot {
         let mut skipped = 0;
         while self.cpu.t < until {
             if self.cpu.regs.halted {
-                self.skip_idle(until);
+                self.skip_idle(until, spin);
                 if self.cpu.t >= until {
                     break;
                 }
@@ -572,7 +573,7 @@ impl LearningRobot {
                 break;
             }
             if self.cpu.regs.halted {
-                self.skip_idle(until);
+                self.skip_idle(until, false);
             }
             if self.cpu.t < until {
                 let mut bus = LearnerBus::new(&mut self.hw, &mut *env);
@@ -598,15 +599,31 @@ impl LearningRobot {
 
     /// In HALT with /INT quiet: jump over the NOP cycles before the next event, landing on the
     /// first M1 boundary at which /INT is sampled at or after it.
-    fn skip_idle(&mut self, until: Tstates) {
+    ///
+    /// `lazy`: when the cached horizon already covers the whole skip (`int_valid_until` at or
+    /// past both the first sample and `until`), the devices are not brought up to date first.
+    /// The sync would find the same /INT level (the cache says it cannot change before its
+    /// horizon) and a horizon at or past the cached one (the cache is a lower bound), so the
+    /// skip ends at `until` either way; the devices catch up lazily at the end of the run
+    /// (`run_until_with`'s last sync), to the state a sync here would have left them in on the
+    /// way. A robot asleep over a whole quantum (most quanta of the learner) then pays one
+    /// sync per quantum instead of two. Off under a probe, which looks at the devices.
+    fn skip_idle(&mut self, until: Tstates, lazy: bool) {
         let now = self.cpu.t;
         // /INT is sampled at the last T-state of each cycle: the step starting at `s`
         // samples at `s - 1`.
-        self.hw.sync_devices(now.saturating_sub(Tstates(1)));
+        let sample_t = now.saturating_sub(Tstates(1));
+        // (The run loop calls this only while `now < until`, so then the first sample too
+        // comes before the horizon.)
+        let covered = sample_t < until && until <= self.hw.int_valid_until;
+        if !(lazy && covered) {
+            self.hw.sync_devices(sample_t);
+        }
         if self.hw.int_level && self.cpu.regs.iff1 {
             return;
         }
-        // The sync just set `int_valid_until` to the next device event (or u64::MAX).
+        // The sync just set `int_valid_until` to the next device event (or u64::MAX); without
+        // it the target is `until`, as it would have been.
         let target = self.hw.int_valid_until.min(until);
         // Smallest s = now + 4k with s - 1 >= target.
         if target + 1 > now {

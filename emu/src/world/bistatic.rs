@@ -26,7 +26,7 @@ use super::sonar::{
     air_loss, crossing, directivity, reflect, Echo, Edge, Scene, SonarParams, Transducer, K_PER_MM,
     MAX_RAYS, MIN_PATH_MM, SMOOTH_COS,
 };
-use super::Target;
+use super::{Arena, ArenaShape, Obstacle, Target, World};
 
 /// A transducer in the world: place, axis, and its beam.
 #[derive(Debug, Clone, Copy)]
@@ -74,6 +74,99 @@ fn in_sight<S: Scene + ?Sized>(scene: &S, from: DVec2, to: DVec2) -> bool {
     let d = to - from;
     let r = d.length();
     r < 1e-6 || !scene.cast(from, d / r).is_some_and(|(h, _)| h.t_mm < r - 1.0)
+}
+
+/// How far apart (mm) two arenas' bounding boxes must be for [`sealed_apart`]: far above
+/// the 1 mm by which [`in_sight`] lets a point past a wall count as seen, and rounding.
+pub const SEAL_GAP_MM: f64 = 10.0;
+
+/// How far inside its arena (mm) a transducer must stand for [`sealed_apart`], so that every
+/// ray it casts meets its own arena's wall from the inside.
+pub const SEAL_INSET_MM: f64 = 1.0;
+
+/// Whether [`add_bistatic`] can hear nothing of robot `a`'s ping (transmitter at `a_at`) at
+/// robot `b`'s receiver (at `b_at`), so it need not run. True only when:
+/// - `a_at` and `b_at` stand at least [`SEAL_INSET_MM`] inside two different convex arenas
+///   (ellipse or rectangle) whose bounding boxes are [`SEAL_GAP_MM`] apart; and
+/// - no obstacle and no robot but these two reaches into both boxes.
+///
+/// Why that is exact: every echo `add_bistatic` reports needs B to see a point of A's side.
+/// A's rays (and their second bounces) end at their first hit, at the latest A's own wall,
+/// so every hit, and every chord between two hits of one surface (the specular and
+/// two-bounce crossings), lies in A's arena, a convex set inside A's box; B, inside its own
+/// convex arena, sees nothing outside its own box, as its wall is met first (`in_sight`
+/// fails). A convex edge must be seen from both A and B, so it would lie in both boxes. A
+/// corner needs A's and B's casts to meet the same target first: one thing in both arenas,
+/// which only an obstacle or a third robot reaching into both boxes could be. (B's body is
+/// never a target of A's rays; A's body is not in A's scene.) Tested: the full trace finds
+/// nothing wherever this says so (`emu/tests/world_crosstalk.rs`).
+pub fn sealed_apart(world: &World, a: usize, a_at: DVec2, b: usize, b_at: DVec2) -> bool {
+    let inside = |at: DVec2| {
+        world.arenas.iter().position(|ar| convex_box(ar).is_some() && inset_contains(ar, at))
+    };
+    let (Some(i), Some(j)) = (inside(a_at), inside(b_at)) else { return false };
+    let (Some(bi), Some(bj)) = (convex_box(&world.arenas[i]), convex_box(&world.arenas[j])) else {
+        return false;
+    };
+    let apart = |p: (DVec2, DVec2), q: (DVec2, DVec2)| {
+        let gap = (q.0 - p.1).max(p.0 - q.1).max_element();
+        gap > SEAL_GAP_MM
+    };
+    if i == j || !apart(bi, bj) {
+        return false;
+    }
+    // A thing whose bounding box (grown by the gap) meets both boxes could link them.
+    let meets = |c: DVec2, r: f64, bx: (DVec2, DVec2)| {
+        let grow = r + SEAL_GAP_MM;
+        // A thing whose place or size is not finite may reach anywhere.
+        let finite = r.is_finite() && c.is_finite();
+        !(finite && apart((c - DVec2::splat(grow), c + DVec2::splat(grow)), bx))
+    };
+    let links = |c: DVec2, r: f64| meets(c, r, bi) && meets(c, r, bj);
+    let obstacle_links = world.obstacles.iter().any(|o| {
+        let (c, r) = match *o {
+            Obstacle::Box { centre, size_mm, .. } => (centre, size_mm.length() / 2.0),
+            Obstacle::Cylinder { centre, radius_mm, .. } => (centre, radius_mm),
+        };
+        links(c, r)
+    });
+    let robot_links = world.robots.iter().enumerate().any(|(k, body)| {
+        k != a && k != b && links(body.pose.position(), body.chassis.reach_mm() + 1.0)
+    });
+    !obstacle_links && !robot_links
+}
+
+/// The bounding box (min, max) of a convex arena; `None` for a polygon (it may be concave).
+fn convex_box(ar: &Arena) -> Option<(DVec2, DVec2)> {
+    match ar.shape {
+        ArenaShape::Ellipse { centre, semi_x_mm, semi_y_mm } => {
+            let h = DVec2::new(semi_x_mm, semi_y_mm);
+            Some((centre - h, centre + h))
+        }
+        ArenaShape::Rect { centre, size_mm } => {
+            Some((centre - size_mm / 2.0, centre + size_mm / 2.0))
+        }
+        ArenaShape::Polygon { .. } => None,
+    }
+}
+
+/// Whether `at` is at least [`SEAL_INSET_MM`] inside a convex arena. For the ellipse: inside
+/// the copy scaled about its centre by `s = 1 - inset / min semi-axis`, which lies at least
+/// `(1 - s) min semi-axis = inset` inside it (the support function of the copy is `s` times
+/// the ellipse's, which is at least the minor semi-axis in every direction).
+fn inset_contains(ar: &Arena, at: DVec2) -> bool {
+    match ar.shape {
+        ArenaShape::Ellipse { centre, semi_x_mm, semi_y_mm } => {
+            let s = 1.0 - SEAL_INSET_MM / semi_x_mm.min(semi_y_mm);
+            let d = at - centre;
+            s > 0.0 && (d.x / semi_x_mm).powi(2) + (d.y / semi_y_mm).powi(2) < s * s
+        }
+        ArenaShape::Rect { centre, size_mm } => {
+            let d = (at - centre).abs();
+            d.x < size_mm.x / 2.0 - SEAL_INSET_MM && d.y < size_mm.y / 2.0 - SEAL_INSET_MM
+        }
+        ArenaShape::Polygon { .. } => false,
+    }
 }
 
 /// Keller's diffraction coefficient (dimensionless part) of a hard wedge whose air side spans

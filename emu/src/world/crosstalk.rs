@@ -48,7 +48,7 @@
 use glam::DVec2;
 use robo80_peripherals::sonar::SonarSet;
 
-use super::bistatic::{add_bistatic, Placed};
+use super::bistatic::{add_bistatic, sealed_apart, Placed};
 use super::grid::RobotGrid;
 use super::sonar::{beam_gain, Echo, SonarParams, WorldScene};
 use super::{Target, World};
@@ -129,6 +129,12 @@ pub fn add_heard<'p>(
             if let Some(e) = direct_pulse(world, p, listener, params) {
                 out.push(e);
             }
+        }
+        // Robots in two separate arenas hear nothing of each other off the world.
+        if p.robot != listener.robot
+            && sealed_apart(world, p.robot, p.origin, listener.robot, listener.origin)
+        {
+            continue;
         }
         let tx =
             Placed { origin: p.origin, axis_rad: p.axis_rad, beam_width_deg: p.beam_width_deg };
