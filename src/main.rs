@@ -7,6 +7,13 @@ mod cli;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// mimalloc, not the system's malloc: a simulation makes and drops a few small vectors every
+/// quantum (the world step, the near field, the robots' runs), and glibc's malloc and free
+/// were about a tenth of the default run's host instructions. The allocator decides no
+/// result: nothing iterates by address.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(
     name = "robo80",

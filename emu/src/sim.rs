@@ -313,20 +313,22 @@ struct NearField {
     /// Per robot, its transducers' places (world, mm), in the order of its sets.
     ears: Vec<Vec<DVec2>>,
     near: Vec<bool>,
+    /// The grid's candidates (scratch).
+    cand: Vec<usize>,
 }
 
 impl NearField {
     /// The field of `robots` at the world's poses; `grid` (the sensors' grid, when live)
-    /// only finds candidates faster: the same field.
-    fn build(world: &World, robots: &[SimRobot], grid: Option<&RobotGrid>) -> NearField {
-        let ears: Vec<Vec<DVec2>> = robots
-            .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let pose = world.robots[i].pose;
-                r.transducers.iter().map(|t| pose.to_world(t.position_mm)).collect()
-            })
-            .collect();
+    /// only finds candidates faster: the same field. Rebuilt in place every quantum, so its
+    /// vectors are allocated once, not four times a quantum for two robots.
+    fn rebuild(&mut self, world: &World, robots: &[SimRobot], grid: Option<&RobotGrid>) {
+        self.ears.resize_with(robots.len(), Vec::new);
+        for (i, (r, ears)) in robots.iter().zip(&mut self.ears).enumerate() {
+            let pose = world.robots[i].pose;
+            ears.clear();
+            ears.extend(r.transducers.iter().map(|t| pose.to_world(t.position_mm)));
+        }
+        let ears = &self.ears;
         let reach = NEAR_MM + 1.0;
         let close = |i: usize, j: usize| {
             j != i
@@ -334,18 +336,16 @@ impl NearField {
                     .iter()
                     .any(|a| ears[j].iter().any(|b| (*a - *b).length_squared() <= reach * reach))
         };
-        let mut cand = Vec::new();
-        let near = (0..robots.len())
-            .map(|i| match grid {
-                Some(g) => ears[i].iter().any(|&e| {
-                    // A transducer lies within its body's bounding circle.
-                    g.near(e, reach + 2.0 * g.max_radius_mm(), &mut cand);
-                    cand.iter().any(|&j| close(i, j))
-                }),
-                None => (0..robots.len()).any(|j| close(i, j)),
-            })
-            .collect();
-        NearField { ears, near }
+        let cand = &mut self.cand;
+        self.near.clear();
+        self.near.extend((0..robots.len()).map(|i| match grid {
+            Some(g) => ears[i].iter().any(|&e| {
+                // A transducer lies within its body's bounding circle.
+                g.near(e, reach + 2.0 * g.max_radius_mm(), cand);
+                cand.iter().any(|&j| close(i, j))
+            }),
+            None => (0..robots.len()).any(|j| close(i, j)),
+        }));
     }
 
     fn is_near(&self, i: usize) -> bool {
@@ -647,7 +647,7 @@ impl Sim {
             self.sensor_grid.rebuild(&self.world.robots, 0.0);
         }
         let grid = self.grid_live.then_some(&self.sensor_grid);
-        self.near = NearField::build(&self.world, &self.robots, grid);
+        self.near.rebuild(&self.world, &self.robots, grid);
         self.known.clear();
         self.known.resize(self.robots.len(), None);
         end
