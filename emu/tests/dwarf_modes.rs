@@ -265,6 +265,12 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // (250-274 m, 119-367 contacts), harder and earlier veers F7 F1 at 150-359 mm (77-166 m,
     // 65-109 contacts). A pure reflex on these 4 bits cannot tell a phantom from an object;
     // mode 0 is unchanged.
+    //   Tried again on the clocks (2026-12-22, seeds 1-8, not the test's, same set-up; bar
+    // met on how many seeds, pooled contacts per 100 m): mode 0 as it is 5 of 8, 11.5; a
+    // faster spin F7 R7 below 150 mm 0, 35.6 (the spinning nose sweeps into the poles); a
+    // slower cruise F6 F6 (veers F6 F3) 3, 9.3; backing away R3 R7 below 80 mm 1, 16.3.
+    // The other tables of the file in this set-up: mode 9 (always right) 2, 0.4, keeping to
+    // about a fifth of the cells (it settles into one loop); mode 14 0, 447; mode 6 0 (30 m).
     let poles = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
     let mut obstacles = String::new();
     for (x, y) in poles {
