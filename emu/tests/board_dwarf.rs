@@ -41,13 +41,13 @@ fn an_obstacle_near_on_the_left_turns_the_avoider_right_on_the_spot() {
 
 #[test]
 fn the_mode_switches_select_the_controller() {
-    // Mode 1 (follow) with an object far on the right (400 mm, code 5): `R 4-6 F7 F4`.
+    // Mode 1 (follow) with an object far on the right (400 mm, code 5): `R 4-6 F7 F5`.
     let mut dwarf = SevenDwarf::new(&paper_table(), 1, 7).unwrap();
     let mut env = FixedEchoes([EchoProfile::none(), EchoProfile::none(), EchoProfile::wall(400.0)]);
     dwarf.run_until(Tstates::from_ms(100), &mut env);
     let last = dwarf.latches.last().unwrap();
-    // Address 0001 1 101 = 1Dh; data 1111 1100 = FCh.
-    assert_eq!((last.address, last.data), (0x1D, 0xFC));
+    // Address 0001 1 101 = 1Dh; data 1111 1101 = FDh (forward 7, forward 5).
+    assert_eq!((last.address, last.data), (0x1D, 0xFD));
 }
 
 #[test]
