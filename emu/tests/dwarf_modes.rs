@@ -167,6 +167,10 @@ fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
     // 26.2/95.4/76.7/79.4/96.5/80.2/89.5/66.2 %, pooled 76.3 % against 38.0 % by chance;
     // followers 355-410 m, leaders 409-439 m (release). Seed 11 misses the bar: the follower
     // drove 394 m but mostly along the wall, away from the leader.
+    //   With each body's own velocity and kinetic tyre friction (docs/hardware.md, "Equal
+    // grip"): 28.1/91.1/88.3/78.2/96.7/81.2/91.3/77.2 %, pooled 79.0 % against 31.7 % by
+    // chance; followers 358-409 m, leaders 409-437 m. The first table under equal grip: pooled
+    // 41.7 % against 46.2 %.
     let (share, chance) = follow_runs(0);
     // "Most of the time", over all eight seeds' samples.
     assert!(share > FOLLOW_BAR, "follow within range {share} of the time, not most of it");
@@ -224,9 +228,10 @@ const AVOID_MIN_COVERAGE: f64 = 0.5;
 /// What mode 0 reaches on every seed today: the test holds these floors (a regression guard,
 /// just below the worst seed) and prints the bar's verdict seed by seed. Since each Dwarf has
 /// its own clock (power-on phase and crystal error, docs/hardware.md) the two Dwarfs no
-/// longer orbit each other: every seed drives 448-567 m and visits 55-93 % of the cells; the
-/// bar is met on seeds 12, 15 and 16 and missed on contacts alone on the other five (10.6 to
-/// 20.8 per 100 m), most of them with the poles and the other Dwarf. See the test.
+/// longer orbit each other: with equal grip every seed drives 433-570 m and visits 63-95 % of
+/// the cells; the bar is met on seeds 12, 15, 16 and 18 and missed on contacts alone on the
+/// other four (19.4 to 37.4 per 100 m), most of them with the poles and the other Dwarf. See
+/// the test.
 const FLOOR_MIN_M: f64 = 350.0;
 const FLOOR_MAX_CONTACTS_PER_100_M: f64 = 40.0;
 const FLOOR_MIN_COVERAGE: f64 = 0.5;
@@ -234,6 +239,11 @@ const FLOOR_MIN_COVERAGE: f64 = 0.5;
 #[test]
 fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // Measured (release), robot 0: m, contacts, % of cells, seeds 11-18.
+    //   each body with a velocity of its own, kinetic tyre friction 0.8 of static (equal
+    //     grip): 452/118/93, 566/11/63, 510/99/93, 501/120/95, 570/21/75, 555/18/81,
+    //     433/162/94, 535/11/87; per 100 m 26.1/1.9/19.4/23.9/3.7/3.2/37.4/2.1: the bar is
+    //     met on seeds 12, 15, 16, 18 (wall/pole/other Dwarf: 11: 1/76/41, 13: 41/28/30,
+    //     14: 40/37/43, 17: 20/51/91). The figures below are before it.
     //   near robots hearing each other within a quantum (1e68de5) on the clocks: seed 11
     //     448/87/93 (19.4 per 100 m; 4 wall, 53 pole, 30 other Dwarf), the others as below;
     //     contacts (wall/pole/other Dwarf): 12: 10/1/0, 13: 32/24/18, 14: 12/25/19,
@@ -265,8 +275,9 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // (250-274 m, 119-367 contacts), harder and earlier veers F7 F1 at 150-359 mm (77-166 m,
     // 65-109 contacts). A pure reflex on these 4 bits cannot tell a phantom from an object;
     // mode 0 is unchanged.
-    //   Tried again on the clocks (2026-12-22, seeds 1-8, not the test's, same set-up; bar
-    // met on how many seeds, pooled contacts per 100 m): mode 0 as it is 5 of 8, 11.5; a
+    //   Tried again on the clocks before equal grip (2026-12-22, seeds 1-8, not the test's,
+    // same set-up; bar met on how many seeds, pooled contacts per 100 m): mode 0 as it is
+    // 5 of 8, 11.5; a
     // faster spin F7 R7 below 150 mm 0, 35.6 (the spinning nose sweeps into the poles); a
     // slower cruise F6 F6 (veers F6 F3) 3, 9.3; backing away R3 R7 below 80 mm 1, 16.3.
     // The other tables of the file in this set-up: mode 9 (always right) 2, 0.4, keeping to

@@ -30,6 +30,9 @@ const TIMER_MAX_PERIOD_T: u64 = 256 * 256;
 const TIMER_MIN_PERIOD_T: u64 = 16;
 /// A Z80 memory write is a 3 T machine cycle.
 const WRITE_CYCLE_T: u64 = 3;
+/// A body's own velocity (mm/s) is at most what its wheels may turn at (a motor channel's
+/// wheel speed is bounded at 10 m/s): a push shares the bodies' speeds, it never adds to them.
+const MAX_BODY_SPEED_MM_S: f64 = 10_000.0;
 
 /// The first value of `s` past what a running simulation can hold, as `path: reason`.
 pub(super) fn check(s: &SimState) -> Result<(), String> {
@@ -51,6 +54,18 @@ pub(super) fn check(s: &SimState) -> Result<(), String> {
     let things = s.world.arenas.len() + s.world.obstacles.len() + s.world.bodies.len();
     let contacts = (s.now_t / QUANTUM_T + 1).saturating_mul(things as u64);
     for (i, b) in s.world.bodies.iter().enumerate() {
+        for (name, v) in [
+            ("motion_left_mm_s", b.motion_left_mm_s),
+            ("motion_right_mm_s", b.motion_right_mm_s),
+            ("motion_lateral_mm_s", b.motion_lateral_mm_s),
+        ] {
+            if !(v.is_finite() && v.abs() <= MAX_BODY_SPEED_MM_S) {
+                return Err(format!(
+                    "sim.world.bodies[{i}].{name}: {v} mm/s, a body moves at most \
+                     {MAX_BODY_SPEED_MM_S} mm/s (the bound on a wheel's speed)"
+                ));
+            }
+        }
         if b.collisions > contacts {
             return Err(format!(
                 "sim.world.bodies[{i}].collisions: {}, more than one contact begun per quantum \

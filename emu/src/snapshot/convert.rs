@@ -13,8 +13,8 @@ use crate::sim::{Event, Link, Machine, PoseRecord, SavedSim, Sim, SimOptions, Si
 use crate::time::Tstates;
 use crate::world::crosstalk::Ping;
 use crate::world::{
-    Arena, ArenaShape, Body, Chassis, GilbertElliott, IrParams, Material, Materials, Obstacle,
-    Pose, SonarParams, Target, Transducer, World,
+    Arena, ArenaShape, Body, BodyMotion, Chassis, GilbertElliott, IrParams, Material, Materials,
+    Obstacle, Pose, SonarParams, Target, Transducer, World,
 };
 use glam::DVec2;
 use robo80_peripherals::dwarf::{DwarfSonar, Eeprom256};
@@ -198,6 +198,12 @@ fn body(b: &Body) -> BodyState {
             })
             .collect(),
         distance_mm: b.distance_mm,
+        motion_left_mm_s: b.motion.left_mm_s,
+        motion_right_mm_s: b.motion.right_mm_s,
+        motion_lateral_mm_s: b.motion.lateral_mm_s,
+        slide_left: b.motion.sliding[0],
+        slide_right: b.motion.sliding[1],
+        slide_sideways: b.motion.sliding[2],
     }
 }
 
@@ -538,6 +544,12 @@ fn to_body(b: &BodyState) -> Body {
             })
             .collect(),
         distance_mm: b.distance_mm,
+        motion: BodyMotion {
+            left_mm_s: b.motion_left_mm_s,
+            right_mm_s: b.motion_right_mm_s,
+            lateral_mm_s: b.motion_lateral_mm_s,
+            sliding: [b.slide_left, b.slide_right, b.slide_sideways],
+        },
     }
 }
 

@@ -47,8 +47,9 @@ pub const FORMAT: &str = "robo80-snapshot";
 /// ping in flight names its set, the sonar keeps its listening set's noise at the ping's start
 /// (cross-talk heard while listening); 4 = a Dwarf's sonar keeps its clock (power-on phase,
 /// crystal error); 5 = links are made when first heard: `link_loss` (the process each starts
-/// from) and only the links not as they start.
-pub const VERSION: u32 = 5;
+/// from) and only the links not as they start; 6 = a robot's body keeps its own velocity and
+/// its tyres' sliding (docs/hardware.md, "Equal grip").
+pub const VERSION: u32 = 6;
 
 #[derive(Deserialize)]
 struct Header {

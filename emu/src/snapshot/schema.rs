@@ -251,6 +251,18 @@ pub struct BodyState {
     pub touching: Vec<TargetState>,
     /// [mm] path length of the rear-axle centre
     pub distance_mm: f64,
+    /// [mm/s] the body's own ground speed under its left wheel (its rim may differ)
+    pub motion_left_mm_s: f64,
+    /// [mm/s] the body's own ground speed under its right wheel
+    pub motion_right_mm_s: f64,
+    /// [mm/s] the body's sideways speed at the axle, to its left
+    pub motion_lateral_mm_s: f64,
+    /// [flag] the left tyre slid at the end of the last step
+    pub slide_left: bool,
+    /// [flag] the right tyre slid at the end of the last step
+    pub slide_right: bool,
+    /// [flag] the tyres slid sideways at the end of the last step
+    pub slide_sideways: bool,
 }
 
 /// A chassis: wheels and footprint.

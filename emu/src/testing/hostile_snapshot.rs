@@ -333,5 +333,14 @@ pub fn bound_cases(doc: &Value) -> Vec<BoundCase> {
         json!(now + 1),
         &format!("sim.poses[0].t: T-state {}", now + 1),
     );
+    // A body's own velocity: at most a wheel's 10 m/s (a push shares speeds, never adds).
+    for (field, sign) in [("motion_left_mm_s", 1.0), ("motion_lateral_mm_s", -1.0)] {
+        case(
+            format!("/sim/world/bodies/0/{field}"),
+            json!(sign * 10_000.0),
+            json!(sign * 10_000.5),
+            &format!("sim.world.bodies[0].{field}"),
+        );
+    }
     cases
 }

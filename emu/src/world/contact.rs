@@ -126,6 +126,42 @@ pub struct Solution {
     pub lateral_mm_s: f64,
     /// Some contact pushed back (the wheel speeds were changed).
     pub constrained: bool,
+    /// The speeds the tyres pull the rims to (mm/s), for the motors' `apply_ground_speed`:
+    /// `speeds` in [`solve`] (the lumped robot); the rims' solved speeds in [`solve_joint`].
+    pub rims: WheelSpeeds,
+    /// Which tyre rows (left, right, sideways) slid: their impulse reached its bound.
+    pub sliding: [bool; 3],
+}
+
+/// A robot body's own velocity, carried from world step to world step (docs/hardware.md,
+/// "Equal grip"): the ground speeds under its two wheels (mm/s; their mean is the forward
+/// speed, their difference over the wheel base the yaw rate), the axle's sideways speed
+/// (mm/s, to the robot's left), and whether each tyre row (left, right, sideways) slid at the
+/// end of the last step. The coupled solve starts from it; the single-robot path only
+/// records it.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct BodyMotion {
+    pub left_mm_s: f64,
+    pub right_mm_s: f64,
+    pub lateral_mm_s: f64,
+    pub sliding: [bool; 3],
+}
+
+impl BodyMotion {
+    /// Some tyre is still sliding: the robot must take the coupled path until it rolls.
+    pub fn slides(&self) -> bool {
+        self.sliding.iter().any(|&s| s)
+    }
+
+    /// The motion a step on the single-robot path leaves: rolling on the solved speeds.
+    pub fn rolling(speeds: WheelSpeeds, lateral_mm_s: f64) -> Self {
+        BodyMotion {
+            left_mm_s: speeds.left_mm_s,
+            right_mm_s: speeds.right_mm_s,
+            lateral_mm_s,
+            sliding: [false; 3],
+        }
+    }
 }
 
 /// Mass (kg) behind each wheel speed in the solve: the motor model's rim mass (rotor, gears
@@ -137,6 +173,15 @@ pub const ROBOT_MASS_KG: f64 = 0.6;
 
 /// Sideways grip of both tyres together (N): twice [`TRACTION_LIMIT_N`].
 pub const LATERAL_GRIP_N: f64 = 2.0 * TRACTION_LIMIT_N;
+
+/// Kinetic over static friction of rubber on a hard dry floor: Serway and Beichner, *Physics
+/// for Scientists and Engineers* (5th ed., 2000), table 5.2, rubber on concrete mu_s 1.0,
+/// mu_k 0.8. A sliding tyre holds with this fraction of its static traction.
+pub const KINETIC_OVER_STATIC: f64 = 0.8;
+
+/// Mass (kg) of the body behind each wheel's ground speed in the coupled solve: half the
+/// robot (the rim is a mass of its own there, [`WHEEL_MASS_KG`], joined by the tyre).
+pub const BODY_WHEEL_MASS_KG: f64 = ROBOT_MASS_KG / 2.0;
 
 /// The wheel speeds robot `chassis` at `pose` can have over `dt_s` when it wants `free`,
 /// given `contacts` (Coulomb friction `mu`). Contacts the robot was placed in are ignored.
@@ -188,7 +233,13 @@ pub fn solve(
         .collect();
     let mut u = [free.left_mm_s, free.right_mm_s, 0.0];
     if rows.iter().all(|r| dot(r.n, u) >= r.bias) {
-        return Solution { speeds: free, lateral_mm_s: 0.0, constrained: false };
+        return Solution {
+            speeds: free,
+            lateral_mm_s: 0.0,
+            constrained: false,
+            rims: free,
+            sliding: [false; 3],
+        };
     }
     // Impulses in kg mm/s; the tyres' sideways grip over the step.
     let grip = LATERAL_GRIP_N * dt_s * 1000.0;
@@ -217,7 +268,8 @@ pub fn solve(
         apply(&mut u, [0.0, 0.0, 1.0], s - side);
         side = s;
     }
-    Solution { speeds: WheelSpeeds::new(u[0], u[1]), lateral_mm_s: u[2], constrained: true }
+    let speeds = WheelSpeeds::new(u[0], u[1]);
+    Solution { speeds, lateral_mm_s: u[2], constrained: true, rims: speeds, sliding: [false; 3] }
 }
 
 /// The contacts of robot `index` at `pose` with gaps below `margin_mm`, in a fixed order
@@ -383,8 +435,10 @@ pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -
 pub struct JointBody {
     pub chassis: Chassis,
     pub pose: Pose,
-    /// The wheel speeds its motors give.
+    /// The wheel speeds its motors give: the rims' speeds.
     pub free: WheelSpeeds,
+    /// The body's own velocity at the start of the step.
+    pub motion: BodyMotion,
     /// Cannot move (its step is not finite): an infinite mass.
     pub fixed: bool,
 }
@@ -402,8 +456,15 @@ pub struct JointRow {
 /// two bodies' relative normal speed at the point (Coulomb friction on their relative
 /// tangential speed), a wall or obstacle row one body's, as in [`solve`]. The rows are swept
 /// in the order of their geometry (point, then normal, then gap), never of the bodies'
-/// indices, and each body's sideways grip touches only that body, so the solution does not
-/// depend on how the bodies are numbered.
+/// indices, and each body's tyre rows touch only that body and its rims, so the solution
+/// does not depend on how the bodies are numbered.
+///
+/// Each body starts from its own velocity (`motion`, masses [`BODY_WHEEL_MASS_KG`] per wheel
+/// and [`ROBOT_MASS_KG`] sideways) and each rim from its motor's speed ([`WHEEL_MASS_KG`]); a
+/// tyre row per wheel pulls rim and ground together, and the sideways row the axle to the
+/// floor, with up to the static traction where the tyre rolled at the end of the last step
+/// and at most the kinetic ([`KINETIC_OVER_STATIC`]) where it slid (docs/hardware.md, "Equal
+/// grip").
 pub fn solve_joint(bodies: &[JointBody], rows: &[JointRow], dt_s: f64, mu: f64) -> Vec<Solution> {
     struct Row {
         a: usize,
@@ -422,7 +483,7 @@ pub fn solve_joint(bodies: &[JointBody], rows: &[JointRow], dt_s: f64, mu: f64) 
         if bodies[k].fixed {
             [0.0; 3]
         } else {
-            [1.0 / WHEEL_MASS_KG, 1.0 / WHEEL_MASS_KG, 1.0 / ROBOT_MASS_KG]
+            [1.0 / BODY_WHEEL_MASS_KG, 1.0 / BODY_WHEEL_MASS_KG, 1.0 / ROBOT_MASS_KG]
         }
     };
     let dot = |a: [f64; 3], u: [f64; 3]| a[0] * u[0] + a[1] * u[1] + a[2] * u[2];
@@ -473,22 +534,49 @@ pub fn solve_joint(bodies: &[JointBody], rows: &[JointRow], dt_s: f64, mu: f64) 
         .collect();
     let mut u: Vec<[f64; 3]> = bodies
         .iter()
-        .map(|b| if b.fixed { [0.0; 3] } else { [b.free.left_mm_s, b.free.right_mm_s, 0.0] })
+        .map(|b| {
+            // A tyre that rolled moved with its rim in the motor's step (the motor model
+            // lumps half the robot into the rim): its ground starts at the rim's speed, the
+            // sideways at rest, and the rim in the solve is the drive train alone. One that
+            // slid keeps the body's own speed.
+            let m = &b.motion;
+            let own = |row: usize, own: f64, rolled: f64| if m.sliding[row] { own } else { rolled };
+            if b.fixed {
+                [0.0; 3]
+            } else {
+                [
+                    own(0, m.left_mm_s, b.free.left_mm_s),
+                    own(1, m.right_mm_s, b.free.right_mm_s),
+                    own(2, m.lateral_mm_s, 0.0),
+                ]
+            }
+        })
         .collect();
-    let free = u.clone();
+    let mut rim: Vec<[f64; 2]> =
+        bodies.iter().map(|b| [b.free.left_mm_s, b.free.right_mm_s]).collect();
     let vel = |u: &[[f64; 3]], r: &Row, n: [f64; 3], nb: [f64; 3]| {
         dot(n, u[r.a]) + r.b.map_or(0.0, |b| dot(nb, u[b]))
     };
-    let solution = |u: &[[f64; 3]], k: usize| Solution {
-        speeds: WheelSpeeds::new(u[k][0], u[k][1]),
-        lateral_mm_s: u[k][2],
-        constrained: u[k] != free[k],
+    // The tyres' bounds over the step (kg mm/s): static where the row rolled, kinetic where
+    // it slid.
+    let impulse = |n: f64| n * dt_s * 1000.0;
+    let bound = |k: usize, row: usize| {
+        let full = if row < 2 { TRACTION_LIMIT_N } else { LATERAL_GRIP_N };
+        let f = if bodies[k].motion.sliding[row] { KINETIC_OVER_STATIC * full } else { full };
+        impulse(f)
     };
-    if rows.iter().all(|r| vel(&u, r, r.na, r.nb) >= r.bias) {
-        return (0..bodies.len()).map(|k| solution(&u, k)).collect();
-    }
-    let grip = LATERAL_GRIP_N * dt_s * 1000.0;
-    let mut side = vec![0.0; bodies.len()];
+    // The rim behind a rolling tyre: the motor's rim mass less the body's share lumped into
+    // it (0.097 kg), so rim and body together are the lumped robot of the motor model; behind
+    // a sliding tyre: the motor's rim mass, which the motor goes on integrating alone.
+    let rim_mass = |k: usize, w: usize| {
+        if bodies[k].motion.sliding[w] {
+            WHEEL_MASS_KG
+        } else {
+            WHEEL_MASS_KG - BODY_WHEEL_MASS_KG
+        }
+    };
+    // Accumulated tyre impulses on each body (left, right, sideways).
+    let mut tyre = vec![[0.0f64; 3]; bodies.len()];
     let apply = |u: &mut [[f64; 3]], k: usize, a: [f64; 3], d: f64| {
         let m = inv(k);
         for i in 0..3 {
@@ -515,17 +603,59 @@ pub fn solve_joint(bodies: &[JointBody], rows: &[JointRow], dt_s: f64, mu: f64) 
                 }
             }
         }
-        // Each body's tyres against its sideways slip (touches that body only).
-        for (k, s_k) in side.iter_mut().enumerate() {
+        // Each body's tyres (touch that body and its rims only).
+        for k in 0..bodies.len() {
             if bodies[k].fixed {
                 continue;
             }
-            let s = (*s_k - u[k][2] * ROBOT_MASS_KG).clamp(-grip, grip);
-            apply(&mut u, k, [0.0, 0.0, 1.0], s - *s_k);
-            *s_k = s;
+            for w in 0..2 {
+                let lim = bound(k, w);
+                let m_rim = rim_mass(k, w);
+                let eff = 1.0 / (1.0 / BODY_WHEEL_MASS_KG + 1.0 / m_rim);
+                let p = (tyre[k][w] + eff * (rim[k][w] - u[k][w])).clamp(-lim, lim);
+                let d = p - tyre[k][w];
+                tyre[k][w] = p;
+                u[k][w] += d / BODY_WHEEL_MASS_KG;
+                rim[k][w] -= d / m_rim;
+            }
+            let lim = bound(k, 2);
+            let s = (tyre[k][2] - u[k][2] * ROBOT_MASS_KG).clamp(-lim, lim);
+            u[k][2] += (s - tyre[k][2]) / ROBOT_MASS_KG;
+            tyre[k][2] = s;
         }
     }
-    (0..bodies.len()).map(|k| solution(&u, k)).collect()
+    let mut pushed = vec![false; bodies.len()];
+    for r in &rows {
+        if r.lambda > 0.0 {
+            pushed[r.a] = true;
+            if let Some(b) = r.b {
+                pushed[b] = true;
+            }
+        }
+    }
+    (0..bodies.len())
+        .map(|k| {
+            let rims = WheelSpeeds::new(rim[k][0], rim[k][1]);
+            let free = [bodies[k].free.left_mm_s, bodies[k].free.right_mm_s];
+            // A row slid if its impulse reached its bound, or (a wheel) if the motor's rim,
+            // lumped with half the robot, cannot follow the rim's solved speed within the
+            // static traction (the motor's `apply_ground_speed` will let it slip).
+            let slid = |row: usize| {
+                !bodies[k].fixed
+                    && (tyre[k][row].abs() >= bound(k, row) * (1.0 - 1e-12)
+                        || (row < 2
+                            && WHEEL_MASS_KG * (rim[k][row] - free[row]).abs()
+                                > impulse(TRACTION_LIMIT_N) * (1.0 + 1e-12)))
+            };
+            Solution {
+                speeds: WheelSpeeds::new(u[k][0], u[k][1]),
+                lateral_mm_s: u[k][2],
+                constrained: pushed[k] || rims != bodies[k].free,
+                rims,
+                sliding: [slid(0), slid(1), slid(2)],
+            }
+        })
+        .collect()
 }
 
 /// A point of the robot against a point of the target, both ways: the robot's corners

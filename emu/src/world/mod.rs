@@ -81,7 +81,7 @@ pub mod sonar;
 pub use glam::DVec2;
 
 pub use arena::{Arena, ArenaShape};
-pub use contact::{Contact, TRACTION_LIMIT_N, WALL_FRICTION};
+pub use contact::{BodyMotion, Contact, TRACTION_LIMIT_N, WALL_FRICTION};
 pub use geometry::{Hit, Obb};
 pub use grid::RobotGrid;
 pub use infrared::{IrLink, IrParams};
@@ -125,6 +125,9 @@ pub struct Body {
     pub touching: Vec<Target>,
     /// Path length of the rear-axle centre (mm).
     pub distance_mm: f64,
+    /// The body's own velocity and its tyres' sliding (see [`BodyMotion`]).
+    #[serde(default)]
+    pub motion: BodyMotion,
 }
 
 impl Body {
@@ -211,6 +214,10 @@ struct Plan {
     rounds: usize,
     blocked: bool,
     speeds: WheelSpeeds,
+    /// What the motors' rims are pulled to (the outcome's speeds).
+    rims: WheelSpeeds,
+    /// The body's velocity after the step.
+    motion: BodyMotion,
     /// Contacts were found near the robot (bookkeeping must look).
     near: bool,
 }
@@ -224,6 +231,8 @@ impl Plan {
             rounds: 0,
             blocked: false,
             speeds,
+            rims: speeds,
+            motion: BodyMotion::rolling(speeds, 0.0),
             near: false,
         }
     }
@@ -267,6 +276,7 @@ impl World {
             in_contact: false,
             touching: Vec::new(),
             distance_mm: 0.0,
+            motion: BodyMotion::default(),
         });
         self.robots.len() - 1
     }
@@ -398,6 +408,13 @@ impl World {
             coupled[p.a] = true;
             coupled[p.b] = true;
         }
+        // A robot whose tyres still slide from a push goes on in the coupled solve until they
+        // roll (a robot that never touched another never slides there).
+        for (i, c) in coupled.iter_mut().enumerate().take(n) {
+            if !fixed(i) && self.robots[i].motion.slides() {
+                *c = true;
+            }
+        }
         let mut plans: Vec<Option<Plan>> = (0..n)
             .map(|i| {
                 if fixed(i) || coupled[i] {
@@ -407,7 +424,7 @@ impl World {
                 }
             })
             .collect();
-        if !pairs.is_empty() {
+        if coupled.iter().any(|&c| c) {
             // Robots beyond the speeds given are not stepped: held, an infinite mass.
             let group: Vec<usize> = (0..self.robots.len()).filter(|&i| coupled[i]).collect();
             let local = |i: usize| group.binary_search(&i).ok();
@@ -419,6 +436,7 @@ impl World {
                     chassis: self.robots[i].chassis,
                     pose: self.robots[i].pose,
                     free: speeds.get(i).copied().unwrap_or_default(),
+                    motion: self.robots[i].motion,
                     fixed: fixed(i),
                 })
                 .collect();
@@ -444,11 +462,17 @@ impl World {
         }
         // Commit every pose, then book the contacts against the new poses.
         for (i, plan) in plans.iter().enumerate() {
-            if let Some(p) = plan {
-                self.robots[i].pose = p.pose;
-                for d in &p.path_mm[..p.rounds] {
-                    self.robots[i].distance_mm += d;
+            match plan {
+                Some(p) => {
+                    self.robots[i].pose = p.pose;
+                    self.robots[i].motion = p.motion;
+                    for d in &p.path_mm[..p.rounds] {
+                        self.robots[i].distance_mm += d;
+                    }
                 }
+                // Stays put (its step is not finite): at rest.
+                None if i < n => self.robots[i].motion = BodyMotion::default(),
+                None => {}
             }
         }
         if let Some(g) = grid.as_deref_mut() {
@@ -470,7 +494,7 @@ impl World {
                     StepOutcome {
                         blocked: p.blocked,
                         new_collision: !collisions.is_empty(),
-                        speeds: p.speeds,
+                        speeds: p.rims,
                         collisions,
                     }
                 }
@@ -509,6 +533,7 @@ impl World {
         }
         let p = self.plan_alone(index, w, dt_s, grid);
         self.robots[index].pose = p.pose;
+        self.robots[index].motion = p.motion;
         for d in &p.path_mm[..p.rounds] {
             self.robots[index].distance_mm += d;
         }
@@ -516,7 +541,7 @@ impl World {
         StepOutcome {
             blocked: p.blocked,
             new_collision: !collisions.is_empty(),
-            speeds: p.speeds,
+            speeds: p.rims,
             collisions,
         }
     }
@@ -540,6 +565,8 @@ impl World {
             let solution =
                 contact::solve(&chassis, plan.pose, w, &contacts, left_s, contact::WALL_FRICTION);
             plan.speeds = solution.speeds;
+            plan.rims = solution.speeds;
+            plan.motion = BodyMotion::rolling(solution.speeds, solution.lateral_mm_s);
             plan.blocked |= solution.constrained;
             let (end, done) = self.sweep(
                 index,
@@ -575,8 +602,18 @@ impl World {
     ) -> Plan {
         let chassis = self.robots[index].chassis;
         let start = self.robots[index].pose;
-        let mut plan =
-            Plan { blocked: first.constrained, near: true, ..Plan::new(start, first.speeds) };
+        let mut plan = Plan {
+            blocked: first.constrained,
+            near: true,
+            rims: first.rims,
+            motion: BodyMotion {
+                left_mm_s: first.speeds.left_mm_s,
+                right_mm_s: first.speeds.right_mm_s,
+                lateral_mm_s: first.lateral_mm_s,
+                sliding: first.sliding,
+            },
+            ..Plan::new(start, first.speeds)
+        };
         let mut solution = first;
         let mut left_s = dt_s;
         let mut contacts = Vec::new();
@@ -594,6 +631,10 @@ impl World {
                     contact::WALL_FRICTION,
                 );
                 plan.speeds = solution.speeds;
+                // The wall took the body's speed: what is left of it goes on.
+                plan.motion.left_mm_s = solution.speeds.left_mm_s;
+                plan.motion.right_mm_s = solution.speeds.right_mm_s;
+                plan.motion.lateral_mm_s = solution.lateral_mm_s;
             }
             let (end, done) = self.sweep(
                 index,
