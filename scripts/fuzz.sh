@@ -21,7 +21,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../fuzz"
 
-all=(assemble disasm_roundtrip scenario snapshot rom_image symbols cpm)
+all=(assemble disasm_roundtrip scenario snapshot rom_image symbols cpm dwarf_table)
 targets=("${@:-${all[@]}}")
 host="$(rustc -vV | sed -n 's/^host: //p')"
 
@@ -29,6 +29,7 @@ host="$(rustc -vV | sed -n 's/^host: //p')"
 seeds() {
   case "$1" in
     assemble) echo "corpus/assemble ../tests/asm-corpus ../asm-learner" ;;
+    dwarf_table) echo "corpus/dwarf_table ../asm-learner/dwarfs" ;;
     *) echo "corpus/$1" ;;
   esac
 }

@@ -102,3 +102,77 @@ fn robo80_with_no_arguments_runs_the_papers_setup_for_300_s() {
 fn robo80_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_robo80")).current_dir(dir).args(args).output().unwrap()
 }
+
+#[test]
+fn a_dwarf_runs_a_table_of_your_own_from_source() {
+    let dir = temp("table");
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |table: &str, mode: &str, out: &str| {
+        robo80(&[
+            "dwarfs",
+            "--table",
+            table,
+            "--mode",
+            mode,
+            "--seconds",
+            "5",
+            "--quiet",
+            "--out",
+            dir.join(out).to_str().unwrap(),
+        ])
+    };
+    // The shipped source, loaded from its file, is the builtin (built from that same file at
+    // build time): the same run, byte for byte.
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/asm-learner/dwarfs/paper.dwarf");
+    let out = run(paper, "2", "from-source");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let builtin = robo80(&[
+        "dwarfs",
+        "--mode",
+        "2",
+        "--seconds",
+        "5",
+        "--quiet",
+        "--out",
+        dir.join("builtin").to_str().unwrap(),
+    ]);
+    assert!(builtin.status.success());
+    let poses = |d: &str| std::fs::read_to_string(dir.join(d).join("poses.csv")).unwrap();
+    assert_eq!(poses("from-source"), poses("builtin"));
+    // A table of one mode with both motors stopped: the Dwarf never leaves its place.
+    let parked = dir.join("parked.dwarf");
+    std::fs::write(&parked, "mode 0 \"parked\"\nany any S S\n").unwrap();
+    let out = run(parked.to_str().unwrap(), "0", "parked");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = poses("parked");
+    let places: std::collections::BTreeSet<String> =
+        text.lines().skip(1).map(|l| l.split(',').skip(2).collect::<Vec<_>>().join(",")).collect();
+    assert_eq!(places.len(), 1, "a parked Dwarf moved: {places:?}");
+    // A malformed table: refused, located at file, line and column.
+    let bad = dir.join("bad.dwarf");
+    std::fs::write(&bad, "mode 0 \"bad\"\nany any F7 Q2\n").unwrap();
+    let out = run(bad.to_str().unwrap(), "0", "bad");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.dwarf:2:12"), "{err}");
+    assert!(!dir.join("bad").exists(), "no results folder for a refused table");
+    // A learning robot runs Z80 code, not a table.
+    let sc = dir.join("learner.toml");
+    std::fs::write(
+        &sc,
+        "seed = 1\nduration_s = 1.0\n[[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\n[[robot]]\nkind = \"learning\"\nrom = \"parked.dwarf\"\nir_channel = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n",
+    )
+    .unwrap();
+    let out = robo80(&[
+        "run",
+        "--scenario",
+        sc.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.join("l").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("Seven Dwarf's table source"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -15,6 +15,8 @@ pub struct Limit {
 
 /// A learning robot's ROM or a Dwarf's EEPROM table: the board's 32 KiB ROM space.
 pub const ROM_IMAGE: Limit = Limit { what: "a ROM image", max_bytes: 0x8000 };
+/// A Seven Dwarf's table source (`*.dwarf`): the paper's sixteen modes take 10 KB.
+pub const DWARF_TABLE_SOURCE: Limit = Limit { what: "a Dwarf table source", max_bytes: 1 << 20 };
 /// A disassembler input: the Z80's whole 64 KiB address space.
 pub const Z80_IMAGE: Limit = Limit { what: "a Z80 memory image", max_bytes: 0x1_0000 };
 /// A CP/M program: loaded at 0100h below the BDOS, so under 64 KiB.

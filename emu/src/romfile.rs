@@ -1,6 +1,8 @@
 //! A robot's program from a file named in a scenario: Z80 source (`.asm`) is assembled, as
-//! `robo80 trace` does, with located diagnostics; anything else must look like a ROM image
-//! (or, for a Seven Dwarf, a 256-byte EEPROM table) or is refused with the reason.
+//! `robo80 trace` does, and a Seven Dwarf's table source (`.dwarf`, the format of
+//! `asm-learner/dwarfs/paper.dwarf`) is built, both with located diagnostics; anything else
+//! must look like a ROM image (or, for a Seven Dwarf, a 256-byte EEPROM table) or is refused
+//! with the reason.
 
 use crate::firmware::BuiltinKind;
 use crate::limits;
@@ -10,6 +12,20 @@ use std::path::Path;
 /// The image and the symbols (name -> address) of the program in `path`.
 pub fn load(path: &Path, kind: BuiltinKind) -> Result<(Vec<u8>, BTreeMap<String, u16>), String> {
     let is_asm = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("asm"));
+    let is_table = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("dwarf"));
+    if is_table {
+        if kind == BuiltinKind::Rom {
+            return Err(
+                "a learning robot runs Z80 code; a *.dwarf file is a Seven Dwarf's table source"
+                    .into(),
+            );
+        }
+        let text =
+            limits::read_text(path, limits::DWARF_TABLE_SOURCE).map_err(|e| e.to_string())?;
+        let table = robo80_rom::eeprom::build_table(&path.display().to_string(), &text)
+            .map_err(|e| e.to_string())?;
+        return Ok((table.image.to_vec(), BTreeMap::new()));
+    }
     if is_asm {
         if kind == BuiltinKind::Eeprom {
             return Err("a Seven Dwarf runs a 256-byte EEPROM table, not Z80 source".into());

@@ -1124,7 +1124,7 @@ impl ScenarioBuilder {
 }
 
 /// " (line N)" for a robot read from a file, nothing for one built in Rust.
-fn line_note(line: usize) -> String {
+pub(crate) fn line_note(line: usize) -> String {
     if line > 0 {
         format!(" (line {line})")
     } else {

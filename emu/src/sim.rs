@@ -30,7 +30,7 @@
 
 use crate::board::{Board, LearnerConfig, LearningRobot, SevenDwarf, Surroundings};
 use crate::firmware::{self, BuiltinKind};
-use crate::scenario::{RobotKind, RomSource, Scenario};
+use crate::scenario::{line_note, RobotKind, RomSource, Scenario};
 use crate::time::Tstates;
 use crate::world::crosstalk::{self, Ping};
 use crate::world::{
@@ -225,16 +225,17 @@ impl Default for SimOptions {
     }
 }
 
-/// A scenario that cannot be built into a simulation.
+/// A scenario that cannot be built into a simulation (the robot's line in its scenario file
+/// where it came from one).
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    #[error("robot {robot} (line {line}): unknown builtin `{name}`; builtins: {known}")]
+    #[error("robot {robot}{}: unknown builtin `{name}`; builtins: {known}", line_note(*.line))]
     UnknownBuiltin { robot: usize, line: usize, name: String, known: String },
-    #[error("robot {robot} (line {line}): builtin `{name}` is not a {wanted}")]
+    #[error("robot {robot}{}: builtin `{name}` is not a {wanted}", line_note(*.line))]
     WrongBuiltin { robot: usize, line: usize, name: String, wanted: &'static str },
-    #[error("robot {robot} (line {line}): {path}: {err}")]
+    #[error("robot {robot}{}: {path}: {err}", line_note(*.line))]
     Rom { robot: usize, line: usize, path: String, err: String },
-    #[error("robot {robot} (line {line}): {err}")]
+    #[error("robot {robot}{}: {err}", line_note(*.line))]
     Board { robot: usize, line: usize, err: crate::board::BoardError },
 }
 

@@ -93,7 +93,7 @@ pub fn run(args: BenchArgs) -> ExitCode {
     let setups: Vec<(&str, Result<Scenario, String>)> = vec![
         ("one robot idle in HALT (builtin:boot)", one_robot("boot")),
         ("one robot busy, never halting (builtin:spin)", one_robot("spin")),
-        ("a Seven Dwarf, avoid mode", dwarfs::scenario(0, 7, args.seconds)),
+        ("a Seven Dwarf, avoid mode", dwarfs::scenario(0, 7, args.seconds, None)),
         ("default scenario: two learning robots", Ok(Scenario::paper())),
     ];
     say_line(&format!("robo80 bench: {:.0} s of robot time per set-up, one thread", args.seconds));

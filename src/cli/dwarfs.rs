@@ -1,9 +1,10 @@
 //! `robo80 dwarfs`: a Seven Dwarf in the paper's elliptical arena, running the shipped table
-//! (`asm-learner/dwarfs/paper.dwarf`: sixteen modes, 0 avoid, 1 follow, 2 wall, ...), with the same summary
+//! (`asm-learner/dwarfs/paper.dwarf`: sixteen modes, 0 avoid, 1 follow, 2 wall, ...) or your own
+//! (`--table`), with the same summary
 //! and results folder as `robo80 run`.
 
 use super::run::{run_scenario, RunArgs};
-use robo80_emu::scenario::{RobotSpec, Scenario, ScenarioBuilder};
+use robo80_emu::scenario::{RobotSpec, RomSource, Scenario, ScenarioBuilder};
 use robo80_emu::world::{Arena, DVec2, Pose};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,11 +31,24 @@ pub struct DwarfsArgs {
     /// Also write a replay page (see `robo80 run --html`).
     #[arg(long, value_name = "FILE")]
     pub html: Option<PathBuf>,
+    /// The EEPROM table: table source (*.dwarf, the format of asm-learner/dwarfs/paper.dwarf)
+    /// or a 256-byte image (default: the builtin paper table).
+    #[arg(long, value_name = "FILE")]
+    pub table: Option<PathBuf>,
 }
 
-/// The set-up: one Dwarf in one of the paper's ellipses, starting at the centre.
-pub fn scenario(mode: u8, seed: u64, seconds: f64) -> Result<Scenario, String> {
-    let dwarf = RobotSpec { mode, ..RobotSpec::dwarf(Pose::from_degrees(0.0, 0.0, 30.0), 0) };
+/// The set-up: one Dwarf in one of the paper's ellipses, starting at the centre, running
+/// `table` (a file) or the builtin paper table.
+pub fn scenario(
+    mode: u8,
+    seed: u64,
+    seconds: f64,
+    table: Option<&std::path::Path>,
+) -> Result<Scenario, String> {
+    let mut dwarf = RobotSpec { mode, ..RobotSpec::dwarf(Pose::from_degrees(0.0, 0.0, 30.0), 0) };
+    if let Some(path) = table {
+        dwarf.rom = RomSource::File(path.to_path_buf());
+    }
     ScenarioBuilder::new(format!("dwarfs (mode {mode})"))
         .seed(seed)
         .duration_s(seconds)
@@ -45,7 +59,7 @@ pub fn scenario(mode: u8, seed: u64, seconds: f64) -> Result<Scenario, String> {
 }
 
 pub fn run(args: DwarfsArgs) -> ExitCode {
-    let sc = match scenario(args.mode, args.seed, args.seconds) {
+    let sc = match scenario(args.mode, args.seed, args.seconds, args.table.as_deref()) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("robo80 dwarfs: {e}");
