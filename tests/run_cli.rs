@@ -38,6 +38,18 @@ fn a_run_prints_its_summary_and_writes_a_results_folder_it_will_not_overwrite() 
     std::fs::remove_dir_all(&out_dir).unwrap();
 }
 
+/// `robo80 run --scenario file --quiet --out out`.
+fn run_scenario_file(file: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    robo80(&[
+        "run",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 #[test]
 fn a_bad_scenario_file_gets_a_located_error() {
     let dir = temp("bad");
@@ -45,33 +57,23 @@ fn a_bad_scenario_file_gets_a_located_error() {
     let file = dir.join("bad.toml");
     std::fs::write(&file, "seed = 1\nduration_s = 10.0\n[[arena]]\nshape = \"triangle\"\n")
         .unwrap();
-    let out = robo80(&[
-        "run",
-        "--scenario",
-        file.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        dir.join("o").to_str().unwrap(),
-    ]);
+    let out = run_scenario_file(&file, &dir.join("o"));
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.toml:4:"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `robo80 dwarfs ARGS --seconds 5 --quiet --out out`.
+fn dwarfs_5_s(args: &[&str], out: &std::path::Path) -> std::process::Output {
+    let tail = ["--seconds", "5", "--quiet", "--out", out.to_str().unwrap()];
+    robo80(&[&["dwarfs"], args, &tail].concat())
+}
+
 #[test]
 fn a_dwarf_runs_from_the_command_line() {
     let out_dir = temp("dwarf");
-    let out = robo80(&[
-        "dwarfs",
-        "--mode",
-        "2",
-        "--seconds",
-        "5",
-        "--quiet",
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let out = dwarfs_5_s(&["--mode", "2"], &out_dir);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("dwarf0"));
     let bad = robo80(&["dwarfs", "--mode", "16"]);
@@ -108,34 +110,14 @@ fn a_dwarf_runs_a_table_of_your_own_from_source() {
     let dir = temp("table");
     std::fs::create_dir_all(&dir).unwrap();
     let run = |table: &str, mode: &str, out: &str| {
-        robo80(&[
-            "dwarfs",
-            "--table",
-            table,
-            "--mode",
-            mode,
-            "--seconds",
-            "5",
-            "--quiet",
-            "--out",
-            dir.join(out).to_str().unwrap(),
-        ])
+        dwarfs_5_s(&["--table", table, "--mode", mode], &dir.join(out))
     };
     // The shipped source, loaded from its file, is the builtin (built from that same file at
     // build time): the same run, byte for byte.
     let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/asm-learner/dwarfs/paper.dwarf");
     let out = run(paper, "2", "from-source");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let builtin = robo80(&[
-        "dwarfs",
-        "--mode",
-        "2",
-        "--seconds",
-        "5",
-        "--quiet",
-        "--out",
-        dir.join("builtin").to_str().unwrap(),
-    ]);
+    let builtin = dwarfs_5_s(&["--mode", "2"], &dir.join("builtin"));
     assert!(builtin.status.success());
     let poses = |d: &str| std::fs::read_to_string(dir.join(d).join("poses.csv")).unwrap();
     assert_eq!(poses("from-source"), poses("builtin"));
@@ -163,14 +145,7 @@ fn a_dwarf_runs_a_table_of_your_own_from_source() {
         "seed = 1\nduration_s = 1.0\n[[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\n[[robot]]\nkind = \"learning\"\nrom = \"parked.dwarf\"\nir_channel = 0\nx_mm = 0.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n",
     )
     .unwrap();
-    let out = robo80(&[
-        "run",
-        "--scenario",
-        sc.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        dir.join("l").to_str().unwrap(),
-    ]);
+    let out = run_scenario_file(&sc, &dir.join("l"));
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("Seven Dwarf's table source"), "{err}");

@@ -61,13 +61,15 @@ fn motor(word: &str) -> Option<u8> {
     if w == "S" {
         return Some(0);
     }
-    let (dir, speed) = w.split_at(1);
-    let speed: u8 = speed.parse().ok().filter(|&s| s <= 7)?;
+    // By characters, not bytes: a word may start with any character (the fuzzer's "\u{c6}7"
+    // once split inside one).
+    let mut chars = w.chars();
+    let dir = chars.next()?;
+    let speed: u8 = chars.as_str().parse().ok().filter(|&s| s <= 7)?;
     match dir {
-        "F" if speed == 0 => Some(0),
-        "R" if speed == 0 => Some(0),
-        "F" => Some(0x08 | speed),
-        "R" => Some(speed),
+        'F' | 'R' if speed == 0 => Some(0),
+        'F' => Some(0x08 | speed),
+        'R' => Some(speed),
         _ => None,
     }
 }
@@ -303,5 +305,18 @@ mod tests {
         // and mode 1 (line 2) is left incomplete.
         assert_eq!(at, vec![(1, 1), (3, 1), (4, 5), (4, 10), (5, 11), (2, 1)]);
         assert!(e.to_string().contains("bad.dwarf:4:10: error: expected a motor command"));
+    }
+
+    #[test]
+    fn a_motor_word_that_starts_with_a_wide_character_is_an_error_not_a_panic() {
+        // Found by the dwarf_table fuzz target: "\u{c6}7" was split at byte 1, inside the
+        // two-byte character.
+        let src = "mode 0 \"w\"\nany any \u{c6}7 F7\nany any F7 \u{20ac}\n";
+        let e = build_table("wide.dwarf", src).unwrap_err();
+        let at: Vec<(usize, usize)> = e.errors.iter().map(|e| (e.line, e.col)).collect();
+        // Columns count bytes: line 3's euro sign starts at byte 12; and mode 0 (line 1) is
+        // left incomplete.
+        assert_eq!(at, vec![(2, 9), (3, 12), (1, 1)], "{e}");
+        assert!(e.to_string().contains("found `\u{c6}7`"), "{e}");
     }
 }
