@@ -282,6 +282,12 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // slower cruise F6 F6 (veers F6 F3) 3, 9.3; backing away R3 R7 below 80 mm 1, 16.3.
     // The other tables of the file in this set-up: mode 9 (always right) 2, 0.4, keeping to
     // about a fifth of the cells (it settles into one loop); mode 14 0, 447; mode 6 0 (30 m).
+    //   And with equal grip (same seeds 1-8): mode 0 as it is 5 of 8, 8.0; turning away from
+    // the near side below 150 mm (L F5 R5, R R5 F5) 2, 3.5: a third of the contacts (a right
+    // spin swings the nose into an object near on the right), but it settles into loops
+    // through 32-58 % of the cells; the same with R5 R5 below 80 mm 2, 14.6; turning away
+    // from the side only below 80 mm 2, 48.6 (it dithers against the wall: 743 wall contacts
+    // on seed 6).
     let poles = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
     let mut obstacles = String::new();
     for (x, y) in poles {
