@@ -195,6 +195,90 @@ fn lab3_starter_does_not_pass_the_check() {
     assert!(!lab3_failures(&lab_source("lab3-avoider.asm", false)).is_empty());
 }
 
+// ---- lab 6: a Seven Dwarf's table, no CPU ----
+
+const LAB6_SECONDS: u64 = 120;
+/// Keeps moving: on average at least 0.5 m/s, half the Dwarf's full speed.
+const LAB6_MIN_PATH_MM: f64 = 60_000.0;
+/// Avoids the wall: at most two contacts begun in two minutes, and in contact at most 3 % of
+/// the time (as lab 3).
+const LAB6_MAX_CONTACTS: u64 = 2;
+const LAB6_MAX_CONTACT_SHARE: f64 = 0.03;
+
+/// Goes about the arena: its centre passes through at least half of the 100 mm cells it can
+/// reach (centres inside the ellipse shrunk by 100 mm), not one loop in one corner.
+const LAB6_MIN_COVERAGE: f64 = 0.5;
+
+/// (path mm, contacts begun, share of quanta ending in contact, share of cells visited) for
+/// one seed.
+fn lab6_run(table: &Path, seed: u64) -> (f64, u64, f64, f64) {
+    let mut s = lab_scenario("lab6.toml", table);
+    s.seed = seed;
+    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
+    let (mut quanta, mut touching) = (0u64, 0u64);
+    while sim.now < Tstates::from_ms(LAB6_SECONDS * 1_000) {
+        sim.step_quantum();
+        quanta += 1;
+        touching += sim.world.robots[0].in_contact as u64;
+    }
+    let cell = |v: f64| (v / 100.0).floor() as i64;
+    let visited: std::collections::BTreeSet<(i64, i64)> =
+        sim.poses.iter().map(|p| (cell(p.x_mm), cell(p.y_mm))).collect();
+    let reachable: Vec<(i64, i64)> = (-9..9)
+        .flat_map(|i| (-7..7).map(move |j| (i, j)))
+        .filter(|&(i, j)| {
+            let (x, y) = (i as f64 * 100.0 + 50.0, j as f64 * 100.0 + 50.0);
+            (x / 800.0).powi(2) + (y / 550.0).powi(2) <= 1.0
+        })
+        .collect();
+    let seen = reachable.iter().filter(|c| visited.contains(c)).count();
+    let body = &sim.world.robots[0];
+    (
+        body.distance_mm,
+        body.collisions,
+        touching as f64 / quanta as f64,
+        seen as f64 / reachable.len() as f64,
+    )
+}
+
+fn lab6_failures(table: &Path) -> Vec<String> {
+    let mut bad = Vec::new();
+    for seed in 1..=3 {
+        let (path, contacts, share, cov) = lab6_run(table, seed);
+        eprintln!(
+            "lab 6 {}: seed {seed}: path {:.1} m, {contacts} contacts, in contact {:.1} %, {:.0} % of cells",
+            table.display(),
+            path / 1000.0,
+            100.0 * share,
+            100.0 * cov
+        );
+        if path < LAB6_MIN_PATH_MM
+            || contacts > LAB6_MAX_CONTACTS
+            || share > LAB6_MAX_CONTACT_SHARE
+            || cov < LAB6_MIN_COVERAGE
+        {
+            bad.push(format!(
+                "seed {seed}: {path:.0} mm, {contacts} contacts, {share:.3}, {cov:.2}"
+            ));
+        }
+    }
+    bad
+}
+
+#[test]
+fn lab6_solution_wanders_the_ellipse_without_touching_the_wall() {
+    let bad = lab6_failures(&lab_source("lab6-dwarf.dwarf", true));
+    assert!(bad.is_empty(), "{bad:?}");
+}
+
+#[test]
+fn lab6_starter_builds_and_does_not_pass_the_check() {
+    let starter = lab_source("lab6-dwarf.dwarf", false);
+    let text = std::fs::read_to_string(&starter).unwrap();
+    assert!(robo80_rom::eeprom::build_table("lab6-dwarf.dwarf", &text).is_ok());
+    assert!(!lab6_failures(&starter).is_empty());
+}
+
 // ---- lab 4: a counter over infrared, received under interrupt ----
 
 /// The bytes robot `i` keyed, decoded from its transmit log (8N1 frames, LSB first): the
