@@ -287,7 +287,9 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // spin swings the nose into an object near on the right), but it settles into loops
     // through 32-58 % of the cells; the same with R5 R5 below 80 mm 2, 14.6; turning away
     // from the side only below 80 mm 2, 48.6 (it dithers against the wall: 743 wall contacts
-    // on seed 6).
+    // on seed 6); lab 6's drift to the right when nothing is within 430 mm (any 6-7 F7 F5,
+    // which stops mode 0 sliding along the empty ellipse's wall) 0, 49.0: almost no wall
+    // contacts, but it curves into the poles (91-140 a seed).
     let poles = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
     let mut obstacles = String::new();
     for (x, y) in poles {
