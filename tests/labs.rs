@@ -155,15 +155,21 @@ const LAB3_MAX_CONTACT_SHARE: f64 = 0.03;
 fn lab3_run(rom: &Path, seed: u64) -> (f64, u64, f64) {
     let mut s = lab_scenario("lab3.toml", rom);
     s.seed = seed;
-    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
+    let (sim, share) = run_touching(&s, LAB3_SECONDS);
+    let body = &sim.world.robots[0];
+    (body.distance_mm, body.collisions, share)
+}
+
+/// `s` run for `seconds`, and the share of its quanta that ended with robot 0 in contact.
+fn run_touching(s: &Scenario, seconds: u64) -> (Sim, f64) {
+    let mut sim = Sim::new(s, SimOptions::default()).unwrap();
     let (mut quanta, mut touching) = (0u64, 0u64);
-    while sim.now < Tstates::from_ms(LAB3_SECONDS * 1_000) {
+    while sim.now < Tstates::from_ms(seconds * 1_000) {
         sim.step_quantum();
         quanta += 1;
         touching += sim.world.robots[0].in_contact as u64;
     }
-    let body = &sim.world.robots[0];
-    (body.distance_mm, body.collisions, touching as f64 / quanta as f64)
+    (sim, touching as f64 / quanta as f64)
 }
 
 fn lab3_failures(rom: &Path) -> Vec<String> {
@@ -214,13 +220,7 @@ const LAB6_MIN_COVERAGE: f64 = 0.5;
 fn lab6_run(table: &Path, seed: u64) -> (f64, u64, f64, f64) {
     let mut s = lab_scenario("lab6.toml", table);
     s.seed = seed;
-    let mut sim = Sim::new(&s, SimOptions::default()).unwrap();
-    let (mut quanta, mut touching) = (0u64, 0u64);
-    while sim.now < Tstates::from_ms(LAB6_SECONDS * 1_000) {
-        sim.step_quantum();
-        quanta += 1;
-        touching += sim.world.robots[0].in_contact as u64;
-    }
+    let (sim, share) = run_touching(&s, LAB6_SECONDS);
     let cell = |v: f64| (v / 100.0).floor() as i64;
     let visited: std::collections::BTreeSet<(i64, i64)> =
         sim.poses.iter().map(|p| (cell(p.x_mm), cell(p.y_mm))).collect();
@@ -233,12 +233,7 @@ fn lab6_run(table: &Path, seed: u64) -> (f64, u64, f64, f64) {
         .collect();
     let seen = reachable.iter().filter(|c| visited.contains(c)).count();
     let body = &sim.world.robots[0];
-    (
-        body.distance_mm,
-        body.collisions,
-        touching as f64 / quanta as f64,
-        seen as f64 / reachable.len() as f64,
-    )
+    (body.distance_mm, body.collisions, share, seen as f64 / reachable.len() as f64)
 }
 
 fn lab6_failures(table: &Path) -> Vec<String> {
