@@ -13,10 +13,21 @@ fn dwarf(mode: u8, x: f64, y: f64, heading: f64) -> String {
 }
 
 fn run(toml: &str, seconds: u64) -> Sim {
+    run_touching(toml, seconds).0
+}
+
+/// [`run`], and the share of its quanta that ended with robot 0 in contact (within 1 mm of
+/// something it touched): sliding along a wall is one contact begun but all this time.
+fn run_touching(toml: &str, seconds: u64) -> (Sim, f64) {
     let sc = Scenario::parse(toml, "dwarf_modes.toml").unwrap();
     let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
-    sim.run_until(Tstates::from_ms(seconds * 1000), |_| {});
-    sim
+    let (mut quanta, mut touching) = (0u64, 0u64);
+    while sim.now < Tstates::from_ms(seconds * 1000) {
+        sim.step_quantum();
+        quanta += 1;
+        touching += sim.world.robots[0].in_contact as u64;
+    }
+    (sim, touching as f64 / quanta.max(1) as f64)
 }
 
 /// `f` of every seed in `seeds`, each on a thread of its own (the runs are independent, and
@@ -77,17 +88,27 @@ fn swept(track: &[(f64, f64)]) -> f64 {
 
 #[test]
 fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
+    // Measured (release, seed 3): modes 2 and 3 136.2 and 137.1 laps, mean radius 0.90, but in
+    // contact with the wall 99.9 % of the time: they scrape round the painted wall rather
+    // than follow it at 150-220 mm as paper.dwarf says. Sliding along it, the pairs (25
+    // degrees out) meet it at about 65 degrees from its normal and hear nothing, so the table
+    // reads "nothing in range". Tried once, not kept: curving in when nothing is heard
+    // (F5 F7 / F7 F5 instead of F7 F7): 114.0 and 114.3 laps, still 99.9 % in contact. This
+    // test checks the laps only; the scraping is printed.
     for (mode, sign) in [(2u8, -1.0), (3u8, 1.0)] {
         let toml =
             format!("seed = 3\nduration_s = 600.0\n{ELLIPSE}{}", dwarf(mode, 0.0, 0.0, 90.0));
-        let sim = run(&toml, 600);
+        let (sim, touching) = run_touching(&toml, 600);
         let t = track(&sim, 0);
         let laps = swept(&t) / std::f64::consts::TAU;
         // Near the wall: the centre's mean elliptical radius (1 on the wall).
         let rho: f64 =
             t.iter().map(|(x, y)| ((x / 900.0).powi(2) + (y / 650.0).powi(2)).sqrt()).sum::<f64>()
                 / t.len() as f64;
-        println!("mode {mode}, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's");
+        println!(
+            "mode {mode}, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's, in contact {:.1} % of the time",
+            100.0 * touching
+        );
         // Wall on the left (mode 2) goes round clockwise, on the right anticlockwise;
         // at least one whole lap in ten minutes, keeping to the outer part of the arena.
         assert!(sign * laps >= 1.0, "mode {mode}: {laps} laps");
@@ -219,19 +240,25 @@ fn coverage(track: &[(f64, f64)], poles: &[(f64, f64)]) -> f64 {
 ///   10 contacts are fewer than one in five of those meetings (the rest avoided). Contacts are
 ///   counted as the world counts them, once per contact that the robot's own wheels carried
 ///   it into (docs/hardware.md, "Robots pushing robots");
-/// - visit most of the arena: at least half of the reachable 100 mm cells ([`coverage`]).
+/// - visit most of the arena: at least half of the reachable 100 mm cells ([`coverage`]);
+/// - (added 2026-12-22, after the runs below, making the bar stricter, never looser) not slide
+///   along things: in contact at most 3 % of the time, as labs 3 and 6 ask. Counting contacts
+///   begun misses a robot that meets the wall at a grazing angle and scrapes along it: such a
+///   wall is silent to the pairs (a mirror at 40 kHz), so the table keeps driving full ahead.
 const AVOID_SEEDS: std::ops::RangeInclusive<u64> = 11..=18;
 const AVOID_MIN_M: f64 = 300.0;
 const AVOID_MAX_CONTACTS_PER_100_M: f64 = 10.0;
 const AVOID_MIN_COVERAGE: f64 = 0.5;
+const AVOID_MAX_TIME_IN_CONTACT: f64 = 0.03;
 
 /// What mode 0 reaches on every seed today: the test holds these floors (a regression guard,
 /// just below the worst seed) and prints the bar's verdict seed by seed. Since each Dwarf has
 /// its own clock (power-on phase and crystal error, docs/hardware.md) the two Dwarfs no
 /// longer orbit each other: with equal grip every seed drives 433-570 m and visits 63-95 % of
-/// the cells; the bar is met on seeds 12, 15, 16 and 18 and missed on contacts alone on the
-/// other four (19.4 to 37.4 per 100 m), most of them with the poles and the other Dwarf. See
-/// the test.
+/// the cells; on contacts begun alone the bar would be met on seeds 12, 15, 16 and 18 and
+/// missed on the other four (19.4 to 37.4 per 100 m), most of them with the poles and the
+/// other Dwarf; but the four that meet it are in contact 88.8-97.3 % of the time (sliding
+/// along the wall), the others 21.2-62.2 %: the bar is met on no seed. See the test.
 const FLOOR_MIN_M: f64 = 350.0;
 const FLOOR_MAX_CONTACTS_PER_100_M: f64 = 40.0;
 const FLOOR_MIN_COVERAGE: f64 = 0.5;
@@ -243,7 +270,10 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     //     grip): 452/118/93, 566/11/63, 510/99/93, 501/120/95, 570/21/75, 555/18/81,
     //     433/162/94, 535/11/87; per 100 m 26.1/1.9/19.4/23.9/3.7/3.2/37.4/2.1: the bar is
     //     met on seeds 12, 15, 16, 18 (wall/pole/other Dwarf: 11: 1/76/41, 13: 41/28/30,
-    //     14: 40/37/43, 17: 20/51/91). The figures below are before it.
+    //     14: 40/37/43, 17: 20/51/91). In contact 30.5/97.3/62.2/55.5/95.0/91.5/21.2/88.8 %
+    //     of the time: the seeds with few contacts begun slide along the wall nearly all
+    //     the time, so with the time-in-contact limit the bar is met on none. The figures
+    //     below are before equal grip.
     //   near robots hearing each other within a quantum (1e68de5) on the clocks: seed 11
     //     448/87/93 (19.4 per 100 m; 4 wall, 53 pole, 30 other Dwarf), the others as below;
     //     contacts (wall/pole/other Dwarf): 12: 10/1/0, 13: 32/24/18, 14: 12/25/19,
@@ -303,7 +333,7 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
             dwarf(0, 0.0, 0.0, 0.0),
             dwarf(0, -500.0, -300.0, 90.0)
         );
-        let sim = run(&toml, 600);
+        let (sim, touching) = run_touching(&toml, 600);
         let s = sim.summary();
         let r = &s.robots[0];
         let m = r.distance_mm / 1000.0;
@@ -317,14 +347,16 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
         };
         let bar = m >= AVOID_MIN_M
             && per_100_m <= AVOID_MAX_CONTACTS_PER_100_M
-            && cov >= AVOID_MIN_COVERAGE;
+            && cov >= AVOID_MIN_COVERAGE
+            && touching <= AVOID_MAX_TIME_IN_CONTACT;
         let report = format!(
             "  seed {seed} robot 0 contacts: {} wall, {} pole, {} the other Dwarf\n\
-             avoid among poles, seed {seed}: {m:.0} m, {} contacts ({per_100_m:.1} per 100 m), {:.0} % of cells: bar {}; the other Dwarf {:.0} m, {} contacts",
+             avoid among poles, seed {seed}: {m:.0} m, {} contacts ({per_100_m:.1} per 100 m; in contact {:.1} % of the time), {:.0} % of cells: bar {}; the other Dwarf {:.0} m, {} contacts",
             hits("wall"),
             hits("obstacle"),
             hits("robot"),
             r.collisions,
+            100.0 * touching,
             100.0 * cov,
             if bar { "met" } else { "not met" },
             s.robots[1].distance_mm / 1000.0,
