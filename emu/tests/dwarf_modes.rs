@@ -88,31 +88,45 @@ fn swept(track: &[(f64, f64)]) -> f64 {
 
 #[test]
 fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
-    // Measured (release, seed 3): modes 2 and 3 136.2 and 137.1 laps, mean radius 0.90, but in
-    // contact with the wall 99.9 % of the time: they scrape round the painted wall rather
-    // than follow it at 150-220 mm as paper.dwarf says. Sliding along it, the pairs (25
-    // degrees out) meet it at about 65 degrees from its normal and hear nothing, so the table
-    // reads "nothing in range". Tried once, not kept: curving in when nothing is heard
-    // (F5 F7 / F7 F5 instead of F7 F7): 114.0 and 114.3 laps, still 99.9 % in contact. This
-    // test checks the laps only; the scraping is printed.
-    for (mode, sign) in [(2u8, -1.0), (3u8, 1.0)] {
-        let toml =
-            format!("seed = 3\nduration_s = 600.0\n{ELLIPSE}{}", dwarf(mode, 0.0, 0.0, 90.0));
-        let (sim, touching) = run_touching(&toml, 600);
-        let t = track(&sim, 0);
-        let laps = swept(&t) / std::f64::consts::TAU;
-        // Near the wall: the centre's mean elliptical radius (1 on the wall).
-        let rho: f64 =
-            t.iter().map(|(x, y)| ((x / 900.0).powi(2) + (y / 650.0).powi(2)).sqrt()).sum::<f64>()
-                / t.len() as f64;
-        println!(
-            "mode {mode}, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's, in contact {:.1} % of the time",
-            100.0 * touching
+    // Measured (release, seed 3, 600 s), on the paper's painted wall: modes 2 and 3 136.2 and
+    // 137.1 laps, mean radius 0.90, but in contact with the wall 99.9 % of the time: they
+    // scrape round it rather than follow it at 150-220 mm as paper.dwarf says. Sliding along
+    // it, the pairs (25 degrees out) meet it at about 65 degrees from its normal and hear
+    // nothing, so the table reads "nothing in range". Tried once, not kept: curving in when
+    // nothing is heard (F5 F7 / F7 F5 instead of F7 F7): 114.0 and 114.3 laps, still 99.9 %.
+    //   On a rough wall (`material = "rough"`, whose diffuse echo reaches the pairs at a
+    // slant) the same tables follow it at a distance: a 120 s run of mode 2 went 29.7 laps at
+    // mean radius 0.76 with no contact. So: laps on both walls; on the rough one, also clear
+    // of it (in contact at most 3 % of the time, as the labs ask).
+    for material in ["painted", "rough"] {
+        let arena = ELLIPSE.replace(
+            "semi_y_mm = 650.0\n",
+            &format!("semi_y_mm = 650.0\nmaterial = \"{material}\"\n"),
         );
-        // Wall on the left (mode 2) goes round clockwise, on the right anticlockwise;
-        // at least one whole lap in ten minutes, keeping to the outer part of the arena.
-        assert!(sign * laps >= 1.0, "mode {mode}: {laps} laps");
-        assert!(rho > 0.6, "mode {mode}: {rho}");
+        for (mode, sign) in [(2u8, -1.0), (3u8, 1.0)] {
+            let toml =
+                format!("seed = 3\nduration_s = 600.0\n{arena}{}", dwarf(mode, 0.0, 0.0, 90.0));
+            let (sim, touching) = run_touching(&toml, 600);
+            let t = track(&sim, 0);
+            let laps = swept(&t) / std::f64::consts::TAU;
+            // Near the wall: the centre's mean elliptical radius (1 on the wall).
+            let rho: f64 = t
+                .iter()
+                .map(|(x, y)| ((x / 900.0).powi(2) + (y / 650.0).powi(2)).sqrt())
+                .sum::<f64>()
+                / t.len() as f64;
+            println!(
+                "mode {mode}, {material} wall, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's, in contact {:.1} % of the time",
+                100.0 * touching
+            );
+            // Wall on the left (mode 2) goes round clockwise, on the right anticlockwise;
+            // at least one whole lap in ten minutes, keeping to the outer part of the arena.
+            assert!(sign * laps >= 1.0, "mode {mode}, {material}: {laps} laps");
+            assert!(rho > 0.6, "mode {mode}, {material}: {rho}");
+            if material == "rough" {
+                assert!(touching <= 0.03, "mode {mode} scrapes the rough wall: {touching}");
+            }
+        }
     }
 }
 
