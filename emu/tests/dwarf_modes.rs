@@ -201,7 +201,11 @@ fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
     // seeds 1-8 (three tables, figures in paper.dwarf), then run once on these: seeds 11-18
     // 26.2/95.4/76.7/79.4/96.5/80.2/89.5/66.2 %, pooled 76.3 % against 38.0 % by chance;
     // followers 355-410 m, leaders 409-439 m (release). Seed 11 misses the bar: the follower
-    // drove 394 m but mostly along the wall, away from the leader.
+    // drove 394 m but mostly along the wall, away from the leader. How they follow (robo80
+    // run on seeds 11, 12, 15 with this set-up, poses.csv): a convoy round the wall, both
+    // centres beyond 0.85 of the wall's elliptical radius 71-96 % of the time, the leader
+    // touching the wall 841-1,435 times in ten minutes (sliding and bouncing along it), the
+    // follower 5-46 times.
     //   With each body's own velocity and kinetic tyre friction (docs/hardware.md, "Equal
     // grip"): 28.1/91.1/88.3/78.2/96.7/81.2/91.3/77.2 %, pooled 79.0 % against 31.7 % by
     // chance; followers 358-409 m, leaders 409-437 m. The first table under equal grip: pooled
