@@ -204,8 +204,8 @@ fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
     // drove 394 m but mostly along the wall, away from the leader. How they follow (robo80
     // run on seeds 11, 12, 15 with this set-up, poses.csv): a convoy round the wall, both
     // centres beyond 0.85 of the wall's elliptical radius 71-96 % of the time, the leader
-    // touching the wall 841-1,435 times in ten minutes (sliding and bouncing along it), the
-    // follower 5-46 times.
+    // touching the wall 840-1,428 times in ten minutes (sliding and bouncing along it), the
+    // follower 5-46 contacts in all.
     //   With each body's own velocity and kinetic tyre friction (docs/hardware.md, "Equal
     // grip"): 28.1/91.1/88.3/78.2/96.7/81.2/91.3/77.2 %, pooled 79.0 % against 31.7 % by
     // chance; followers 358-409 m, leaders 409-437 m. The first table under equal grip: pooled
