@@ -163,13 +163,9 @@ fn lab3_run(rom: &Path, seed: u64) -> (f64, u64, f64) {
 /// `s` run for `seconds`, and the share of its quanta that ended with robot 0 in contact.
 fn run_touching(s: &Scenario, seconds: u64) -> (Sim, f64) {
     let mut sim = Sim::new(s, SimOptions::default()).unwrap();
-    let (mut quanta, mut touching) = (0u64, 0u64);
-    while sim.now < Tstates::from_ms(seconds * 1_000) {
-        sim.step_quantum();
-        quanta += 1;
-        touching += sim.world.robots[0].in_contact as u64;
-    }
-    (sim, touching as f64 / quanta as f64)
+    let share =
+        robo80_emu::testing::run_counting_contact(&mut sim, Tstates::from_ms(seconds * 1_000), 0);
+    (sim, share)
 }
 
 fn lab3_failures(rom: &Path) -> Vec<String> {
@@ -221,19 +217,15 @@ fn lab6_run(table: &Path, seed: u64) -> (f64, u64, f64, f64) {
     let mut s = lab_scenario("lab6.toml", table);
     s.seed = seed;
     let (sim, share) = run_touching(&s, LAB6_SECONDS);
-    let cell = |v: f64| (v / 100.0).floor() as i64;
-    let visited: std::collections::BTreeSet<(i64, i64)> =
-        sim.poses.iter().map(|p| (cell(p.x_mm), cell(p.y_mm))).collect();
-    let reachable: Vec<(i64, i64)> = (-9..9)
-        .flat_map(|i| (-7..7).map(move |j| (i, j)))
-        .filter(|&(i, j)| {
-            let (x, y) = (i as f64 * 100.0 + 50.0, j as f64 * 100.0 + 50.0);
-            (x / 800.0).powi(2) + (y / 550.0).powi(2) <= 1.0
-        })
-        .collect();
-    let seen = reachable.iter().filter(|c| visited.contains(c)).count();
+    let track: Vec<(f64, f64)> = sim.poses.iter().map(|p| (p.x_mm, p.y_mm)).collect();
+    let cov = robo80_emu::testing::cells_visited(
+        &track,
+        100.0,
+        (-900.0, 900.0, -700.0, 700.0),
+        |x, y| (x / 800.0).powi(2) + (y / 550.0).powi(2) <= 1.0,
+    );
     let body = &sim.world.robots[0];
-    (body.distance_mm, body.collisions, share, seen as f64 / reachable.len() as f64)
+    (body.distance_mm, body.collisions, share, cov)
 }
 
 fn lab6_failures(table: &Path) -> Vec<String> {

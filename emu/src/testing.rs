@@ -120,3 +120,93 @@ pub fn record(scenario: &Scenario, rec: &Recording) -> Result<String, String> {
     }
     Ok(out)
 }
+
+/// Runs `sim` to `until` one quantum at a time and returns the share of those quanta that
+/// ended with robot `robot` in contact (within the release gap of something it touched,
+/// `world::contact::RELEASE_MM`). A robot sliding along a wall counts one collision but all
+/// of this time: the measure for "does not scrape along things".
+pub fn run_counting_contact(sim: &mut Sim, until: Tstates, robot: usize) -> f64 {
+    let (mut quanta, mut touching) = (0u64, 0u64);
+    while sim.now < until {
+        sim.step_quantum();
+        quanta += 1;
+        touching += sim.world.robots.get(robot).is_some_and(|b| b.in_contact) as u64;
+    }
+    touching as f64 / quanta.max(1) as f64
+}
+
+/// The share of the cells of a `cell_mm` grid over `bounds_mm` (x from, x to, y from, y to)
+/// whose centres satisfy `reachable` that `track` (positions, mm) passed through: how much of
+/// an arena a robot visited.
+pub fn cells_visited(
+    track: &[(f64, f64)],
+    cell_mm: f64,
+    bounds_mm: (f64, f64, f64, f64),
+    reachable: impl Fn(f64, f64) -> bool,
+) -> f64 {
+    let cell = |v: f64| (v / cell_mm).floor() as i64;
+    let visited: std::collections::BTreeSet<(i64, i64)> =
+        track.iter().map(|&(x, y)| (cell(x), cell(y))).collect();
+    let (x0, x1, y0, y1) = bounds_mm;
+    let (mut cells, mut seen) = (0usize, 0usize);
+    for i in cell(x0)..cell(x1) {
+        for j in cell(y0)..cell(y1) {
+            let (cx, cy) = ((i as f64 + 0.5) * cell_mm, (j as f64 + 0.5) * cell_mm);
+            if reachable(cx, cy) {
+                cells += 1;
+                seen += visited.contains(&(i, j)) as usize;
+            }
+        }
+    }
+    seen as f64 / cells.max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_visited_counts_the_reachable_cells_a_track_entered() {
+        // A 4 x 2 grid of 100 mm cells over (0..400, 0..200), the cell at (300..400, 0..100)
+        // unreachable: 7 cells. The track enters (0,0), (1,0) twice, (3,0) (unreachable) and
+        // (2,1): 3 of the 7.
+        let track = [(10.0, 10.0), (150.0, 50.0), (199.0, 99.0), (350.0, 50.0), (250.0, 150.0)];
+        let share = cells_visited(&track, 100.0, (0.0, 400.0, 0.0, 200.0), |x, y| {
+            !(x > 300.0 && y < 100.0)
+        });
+        assert_eq!(share, 3.0 / 7.0);
+        assert_eq!(cells_visited(&[], 100.0, (0.0, 400.0, 0.0, 200.0), |_, _| true), 0.0);
+    }
+
+    #[test]
+    fn a_robot_driven_into_a_wall_is_in_contact_from_the_quantum_it_touches() {
+        // A Dwarf 600 mm right of the paper's ellipse's centre, facing the wall 300 mm away,
+        // both motors F7 whatever it hears: free until it arrives, then pinned there. The
+        // expected share comes from the event log (a separate path: the collision event's
+        // T-state), within one quantum.
+        let dir = std::env::temp_dir().join(format!("robo80-testing-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("ahead.dwarf"), "mode 0 \"ahead\"\nany any F7 F7\n").unwrap();
+        let table = dir.join("ahead.dwarf").display().to_string();
+        let scenario = |mode: u8| {
+            let toml = format!(
+                "seed = 1\nduration_s = 2.0\n[[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\n[[robot]]\nkind = \"dwarf\"\nrom = {table:?}\nmode = {mode}\nx_mm = 600.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n"
+            );
+            Scenario::parse(&toml, "t.toml").unwrap()
+        };
+        let until = Tstates::from_ms(2000);
+        let mut sim = Sim::new(&scenario(0), SimOptions::default()).unwrap();
+        let share = run_counting_contact(&mut sim, until, 0);
+        let hits: Vec<_> = sim.events.iter().filter(|e| e.what.starts_with("collision")).collect();
+        assert_eq!(hits.len(), 1, "one contact, held: {hits:?}");
+        let t_hit = hits[0].t.0 as f64;
+        let expected = 1.0 - t_hit / until.0 as f64;
+        assert!((share - expected).abs() < 0.002, "{share} against {expected}");
+        // Mode 1 of the same table is undefined (all zero: both motors stopped): never.
+        let mut sim = Sim::new(&scenario(1), SimOptions::default()).unwrap();
+        assert_eq!(run_counting_contact(&mut sim, until, 0), 0.0);
+        // No robot 5: nothing in contact.
+        assert_eq!(run_counting_contact(&mut sim, Tstates::from_ms(2100), 5), 0.0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

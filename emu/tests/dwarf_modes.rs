@@ -3,6 +3,7 @@
 
 use robo80_emu::scenario::Scenario;
 use robo80_emu::sim::{Sim, SimOptions};
+use robo80_emu::testing::{cells_visited, run_counting_contact};
 use robo80_emu::time::Tstates;
 use robo80_rom::eeprom;
 
@@ -21,13 +22,8 @@ fn run(toml: &str, seconds: u64) -> Sim {
 fn run_touching(toml: &str, seconds: u64) -> (Sim, f64) {
     let sc = Scenario::parse(toml, "dwarf_modes.toml").unwrap();
     let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
-    let (mut quanta, mut touching) = (0u64, 0u64);
-    while sim.now < Tstates::from_ms(seconds * 1000) {
-        sim.step_quantum();
-        quanta += 1;
-        touching += sim.world.robots[0].in_contact as u64;
-    }
-    (sim, touching as f64 / quanta.max(1) as f64)
+    let share = run_counting_contact(&mut sim, Tstates::from_ms(seconds * 1000), 0);
+    (sim, share)
 }
 
 /// `f` of every seed in `seeds`, each on a thread of its own (the runs are independent, and
@@ -230,23 +226,10 @@ const FOLLOW_MARGIN: f64 = 0.2;
 /// more than 140 mm from a pole's centre: where the robot's centre can be) that `track`
 /// passed through.
 fn coverage(track: &[(f64, f64)], poles: &[(f64, f64)]) -> f64 {
-    let visited: std::collections::BTreeSet<(i64, i64)> = track
-        .iter()
-        .map(|(x, y)| ((x / 100.0).floor() as i64, (y / 100.0).floor() as i64))
-        .collect();
-    let (mut reachable, mut seen) = (0, 0);
-    for i in -9..9 {
-        for j in -7..7 {
-            let (cx, cy) = (i as f64 * 100.0 + 50.0, j as f64 * 100.0 + 50.0);
-            let inside = (cx / 800.0).powi(2) + (cy / 550.0).powi(2) <= 1.0;
-            let clear = poles.iter().all(|(px, py)| (cx - px).hypot(cy - py) >= 140.0);
-            if inside && clear {
-                reachable += 1;
-                seen += visited.contains(&(i, j)) as usize;
-            }
-        }
-    }
-    seen as f64 / reachable as f64
+    cells_visited(track, 100.0, (-900.0, 900.0, -700.0, 700.0), |cx, cy| {
+        let inside = (cx / 800.0).powi(2) + (cy / 550.0).powi(2) <= 1.0;
+        inside && poles.iter().all(|(px, py)| (cx - px).hypot(cy - py) >= 140.0)
+    })
 }
 
 /// The avoid bar (issue 8 item 5), fixed before the runs it judges: ten minutes among three
