@@ -106,3 +106,38 @@ fn a_scenario_pose_is_read_where_the_robot_stands() {
     assert_eq!(got, 5, "{t}");
     assert!((mean.unwrap() - 800.0).abs() < 5.0, "{t}");
 }
+
+#[test]
+fn a_dwarf_in_a_scenario_is_read_with_its_own_two_pairs() {
+    // A Dwarf at (-240, 0) facing +x, an 80 mm pole at the origin. Its left pair sits at body
+    // (100, 35): world (-140, 35), 144.3 mm from the pole's centre, so the nearest point of the
+    // pole is 104.3 mm away (the right pair's mirror image too). A threshold crossing comes on
+    // the echo's rise, after its arrival, never before: 104.3 mm to 15 mm more.
+    let dir = std::env::temp_dir().join(format!("robo80-sonar-dwarf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("pole.toml");
+    std::fs::write(
+        &path,
+        "seed = 1\nduration_s = 1.0\n\
+         [[arena]]\nshape = \"ellipse\"\nx_mm = 0.0\ny_mm = 0.0\nsemi_x_mm = 900.0\nsemi_y_mm = 650.0\n\
+         [[obstacle]]\nshape = \"cylinder\"\nx_mm = 0.0\ny_mm = 0.0\nradius_mm = 40.0\n\
+         [[robot]]\nkind = \"dwarf\"\nmode = 0\nx_mm = -240.0\ny_mm = 0.0\nheading_deg = 0.0\narena = 0\n",
+    )
+    .unwrap();
+    let p = path.to_str().unwrap();
+    // `--pose -240,0,0`: a leading minus is the value, not an option.
+    let t = stdout(&["sonar", "--scenario", p, "--pose", "-240,0,0", "--pings", "5"]);
+    let expected_mm = (140.0f64.hypot(35.0)) - 40.0;
+    for set in ["left", "right"] {
+        let (got, of, mean) = row(&t, set);
+        assert_eq!((got, of), (5, 5), "{t}");
+        let late_mm = mean.unwrap() - expected_mm;
+        assert!((0.0..15.0).contains(&late_mm), "{set}: {late_mm} mm late\n{t}");
+    }
+    assert!(!t.contains("| forward |"), "a Dwarf has no forward set\n{t}");
+    // A learning robot cannot be read as a Dwarf.
+    let out = robo80(&["sonar", "--scenario", "builtin:paper", "--dwarf"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is a learning robot"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

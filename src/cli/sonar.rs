@@ -4,7 +4,7 @@
 //! (Markdown or CSV) and draws them as SVG; `--survey N` repeats issue 8's measurement over N
 //! random poses in the paper's ellipse.
 
-use robo80_emu::scenario::Scenario;
+use robo80_emu::scenario::{RobotKind, Scenario};
 use robo80_emu::sonar_probe::{self, Probe, SetReading, Survey, INCIDENCE_BINS_DEG};
 use robo80_emu::world::{Material, Pose};
 use std::fmt::Write as _;
@@ -27,7 +27,8 @@ pub struct SonarArgs {
     pub pings: u32,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Use the Seven Dwarf's two pairs instead of the learning robot's three sets.
+    /// Use the Seven Dwarf's two pairs instead of the learning robot's three sets (a flat
+    /// wall, a sweep, a survey; with --scenario the robot's own kind decides).
     #[arg(long)]
     pub dwarf: bool,
     /// A scenario file (or `builtin:paper`): read robot --robot where it stands (or at --pose).
@@ -35,8 +36,9 @@ pub struct SonarArgs {
     pub scenario: Option<String>,
     #[arg(long, default_value_t = 0)]
     pub robot: usize,
-    /// With --scenario: the robot's pose, `x_mm,y_mm,heading_deg`.
-    #[arg(long)]
+    /// With --scenario: the robot's pose, `x_mm,y_mm,heading_deg` (a leading minus is taken
+    /// as part of the value: `--pose -240,0,0`).
+    #[arg(long, allow_hyphen_values = true)]
     pub pose: Option<String>,
     /// Sweep incidence (0 to 90 degrees in --step-deg) at each of --distances.
     #[arg(long)]
@@ -99,7 +101,7 @@ fn run_inner(a: &SonarArgs) -> Result<String, String> {
         return Ok(survey_text(&s, m));
     }
     if let Some(path) = &a.scenario {
-        return scenario_reading(a, &probe, path);
+        return scenario_reading(a, path);
     }
     let distance = finite("--distance-mm", a.distance_mm, 0.0, 5000.0)?;
     if !a.sweep {
@@ -157,16 +159,27 @@ fn wall(
     sonar_probe::flat_wall_for(chassis, probe.transducers[0], distance, incidence, m)
 }
 
-fn scenario_reading(a: &SonarArgs, probe: &Probe, path: &str) -> Result<String, String> {
+fn scenario_reading(a: &SonarArgs, path: &str) -> Result<String, String> {
     let sc = if path == "builtin:paper" {
         Scenario::paper()
     } else {
         Scenario::from_file(std::path::Path::new(path)).map_err(|e| e.to_string())?
     };
     let mut w = sc.world();
-    if a.robot >= w.robots.len() {
+    if a.robot >= w.robots.len() || a.robot >= sc.robots.len() {
         return Err(format!("--robot {}: the scenario has {} robot(s)", a.robot, w.robots.len()));
     }
+    // The robot's own sets and front end: a Dwarf's two pairs, a learning robot's three.
+    let probe = match sc.robots[a.robot].kind {
+        RobotKind::Dwarf => Probe::dwarf(),
+        RobotKind::Learning if a.dwarf => {
+            return Err(format!(
+                "--dwarf: robot {} of {path} is a learning robot (with --scenario the robot's kind decides its sets)",
+                a.robot
+            ))
+        }
+        RobotKind::Learning => Probe::learning(),
+    };
     if let Some(p) = &a.pose {
         let v: Vec<f64> = p
             .split(',')
