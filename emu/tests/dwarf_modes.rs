@@ -321,6 +321,12 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // on seed 6); lab 6's drift to the right when nothing is within 430 mm (any 6-7 F7 F5,
     // which stops mode 0 sliding along the empty ellipse's wall) 0, 49.0: almost no wall
     // contacts, but it curves into the poles (91-140 a seed).
+    //   Why the poles are hit (seeds 11-18, each of the 210 pole contacts against robot 0's
+    // last latch before it; docs/hardware.md, "What the pairs do not see among poles"): 90
+    // veers away from something heard on the other side, turning the nose into a pole the
+    // pairs do not cover (more than 40 degrees off the nose in 119 of all 210); 63 spins
+    // below 150 mm, the front corners sweeping 122 mm round the axle; 53 with nothing heard;
+    // 4 with the pole heard.
     let poles = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
     let mut obstacles = String::new();
     for (x, y) in poles {
