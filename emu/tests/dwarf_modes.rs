@@ -247,6 +247,40 @@ fn coverage(track: &[(f64, f64)], poles: &[(f64, f64)]) -> f64 {
 ///   begun misses a robot that meets the wall at a grazing angle and scrapes along it: such a
 ///   wall is silent to the pairs (a mirror at 40 kHz), so the table keeps driving full ahead.
 const AVOID_SEEDS: std::ops::RangeInclusive<u64> = 11..=18;
+
+/// The avoid test's three 80 mm poles (centres, mm).
+const AVOID_POLES: [(f64, f64); 3] = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
+
+/// The avoid test's set-up on `seed`: two mode-0 Dwarfs among [`AVOID_POLES`], 600 s.
+fn avoid_setup(seed: u64) -> String {
+    let mut obstacles = String::new();
+    for (x, y) in AVOID_POLES {
+        obstacles += &format!(
+            "[[obstacle]]\nshape = \"cylinder\"\nx_mm = {x:?}\ny_mm = {y:?}\nradius_mm = 40.0\n"
+        );
+    }
+    format!(
+        "seed = {seed}\nduration_s = 600.0\n{ELLIPSE}{obstacles}{}{}",
+        dwarf(0, 0.0, 0.0, 0.0),
+        dwarf(0, -500.0, -300.0, 90.0)
+    )
+}
+
+/// `emu/scenarios/dwarfs-avoid-poles.toml` (for `robo80 run` and the `dwarf_contacts`
+/// example) is this test's set-up on its first seed.
+#[test]
+fn the_avoid_scenario_file_is_the_tests_setup() {
+    let mut file =
+        Scenario::parse(include_str!("../scenarios/dwarfs-avoid-poles.toml"), "dwarf_modes.toml")
+            .unwrap();
+    let mut setup =
+        Scenario::parse(&avoid_setup(*AVOID_SEEDS.start()), "dwarf_modes.toml").unwrap();
+    // The same robots, on other lines of their files (the file has comments).
+    for r in file.robots.iter_mut().chain(setup.robots.iter_mut()) {
+        r.line = 0;
+    }
+    assert_eq!(file, setup);
+}
 const AVOID_MIN_M: f64 = 300.0;
 const AVOID_MAX_CONTACTS_PER_100_M: f64 = 10.0;
 const AVOID_MIN_COVERAGE: f64 = 0.5;
@@ -327,20 +361,9 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // pairs do not cover (more than 40 degrees off the nose in 119 of all 210); 63 spins
     // below 150 mm, the front corners sweeping 122 mm round the axle; 53 with nothing heard;
     // 4 with the pole heard.
-    let poles = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
-    let mut obstacles = String::new();
-    for (x, y) in poles {
-        obstacles += &format!(
-            "[[obstacle]]\nshape = \"cylinder\"\nx_mm = {x:?}\ny_mm = {y:?}\nradius_mm = 40.0\n"
-        );
-    }
+    let poles = AVOID_POLES;
     let runs = per_seed(AVOID_SEEDS, |seed| {
-        let toml = format!(
-            "seed = {seed}\nduration_s = 600.0\n{ELLIPSE}{obstacles}{}{}",
-            dwarf(0, 0.0, 0.0, 0.0),
-            dwarf(0, -500.0, -300.0, 90.0)
-        );
-        let (sim, touching) = run_touching(&toml, 600);
+        let (sim, touching) = run_touching(&avoid_setup(seed), 600);
         let s = sim.summary();
         let r = &s.robots[0];
         let m = r.distance_mm / 1000.0;
