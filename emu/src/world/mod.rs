@@ -202,6 +202,8 @@ enum Against<'a> {
     Robots(Option<&'a RobotGrid>),
     /// Walls and obstacles only (the robots are rows of the joint solve).
     Env,
+    /// Nothing within reach ([`World::clear_of_everything`]): no sub-step is tested.
+    Nothing,
 }
 
 /// Where one robot goes in a step, before the step is committed.
@@ -247,11 +249,99 @@ pub struct World {
     /// What the walls and obstacles are made of, for the sonar.
     #[serde(default)]
     pub materials: Materials,
+    /// Look for contacts on every step, even where [`World::clear_of_everything`] proves
+    /// there are none (the reference path the shortcut must match; tests and benches only;
+    /// never saved).
+    #[serde(skip)]
+    pub exhaustive_contacts: bool,
 }
+
+/// How far beyond the bounds [`World::clear_of_everything`] adds up a robot must be from
+/// everything for the shortcut (mm): far above the rounding of the contact tests it stands
+/// for (their distances are within 1e-9 mm of exact at arena scales).
+const CLEAR_SLACK_MM: f64 = 1.0;
 
 impl World {
     pub fn new(arenas: Vec<Arena>, obstacles: Vec<Obstacle>) -> Self {
-        Self { arenas, obstacles, robots: Vec::new(), materials: Materials::default() }
+        Self {
+            arenas,
+            obstacles,
+            robots: Vec::new(),
+            materials: Materials::default(),
+            exhaustive_contacts: false,
+        }
+    }
+
+    /// Whether robot `index` standing at `pose` is provably more than `gap_mm` from its
+    /// arena's wall, from every obstacle and from every other robot, whatever its heading
+    /// (false where that cannot be shown cheaply: a polygon arena, a robot near). Then a step
+    /// whose points travel at most `gap_mm - CONTACT_MARGIN_MM` meets nothing: `find_in`
+    /// with that margin finds no contact and no sub-step is obstructed, so the step needs
+    /// neither. Bounds, from the rear axle's position `p` and the chassis' reach `r` about
+    /// it (which holds the footprint):
+    ///
+    /// - ellipse (semi-axes `a`, `b`): with `rho(q) = |(qx/a, qy/b)|`, a norm with
+    ///   `rho(v) <= |v| / min(a, b)`, every corner has `rho <= rho(p) + r / min(a, b)`, and
+    ///   the contact test's first-order gap `(1 - rho^2) / |grad rho^2|` is at least
+    ///   `min(a, b) (1 - rho)` (as `|grad rho^2| <= 2 rho / min(a, b)`), so at least
+    ///   `min(a, b) (1 - rho(p)) - r`; that also keeps every footprint of the step inside;
+    /// - rectangle: the distance to the nearer side, less `r`;
+    /// - cylinder: centre distance less radius and `r`; box: less its half diagonal and `r`;
+    /// - robots: none whose footprint may come within `gap_mm + r` of `p` (in `grid`), or
+    ///   centre distance less both reaches.
+    pub fn clear_of_everything(
+        &self,
+        index: usize,
+        pose: Pose,
+        gap_mm: f64,
+        grid: Option<&RobotGrid>,
+    ) -> bool {
+        if self.exhaustive_contacts {
+            return false;
+        }
+        let Some(body) = self.robots.get(index) else { return false };
+        let p = pose.position();
+        let reach = body.chassis.reach_mm();
+        let need = gap_mm + reach + CLEAR_SLACK_MM;
+        if !(need.is_finite() && p.is_finite()) {
+            return false;
+        }
+        match self.arenas.get(body.arena).map(|a| &a.shape) {
+            Some(ArenaShape::Ellipse { centre, semi_x_mm, semi_y_mm }) => {
+                let d = p - *centre;
+                let rho = ((d.x / semi_x_mm).powi(2) + (d.y / semi_y_mm).powi(2)).sqrt();
+                if !(semi_x_mm.min(*semi_y_mm) * (1.0 - rho) > need) {
+                    return false;
+                }
+            }
+            Some(ArenaShape::Rect { centre, size_mm }) => {
+                let d = (p - *centre).abs();
+                if !((size_mm.x / 2.0 - d.x).min(size_mm.y / 2.0 - d.y) > need) {
+                    return false;
+                }
+            }
+            Some(ArenaShape::Polygon { .. }) => return false,
+            None => {}
+        }
+        for o in &self.obstacles {
+            let (c, r) = match o {
+                Obstacle::Cylinder { centre, radius_mm, .. } => (*centre, *radius_mm),
+                Obstacle::Box { centre, size_mm, .. } => (*centre, (*size_mm / 2.0).length()),
+            };
+            if !(p.distance(c) - r > need) {
+                return false;
+            }
+        }
+        match grid {
+            Some(g) => {
+                let mut near = Vec::new();
+                g.near(p, need, &mut near);
+                near.iter().all(|&j| j == index)
+            }
+            None => self.robots.iter().enumerate().all(|(j, other)| {
+                j == index || p.distance(other.pose.position()) - other.chassis.reach_mm() > need
+            }),
+        }
     }
 
     /// The paper's set-up without robots: two elliptical arenas side by side along x, their
@@ -561,7 +651,14 @@ impl World {
         let mut contacts = Vec::new();
         for _ in 0..CONTACT_ROUNDS {
             let margin = contact::CONTACT_MARGIN_MM + chassis.max_point_travel_mm(w, left_s);
-            contact::find_in(self, index, plan.pose, margin, grid, &mut contacts);
+            // Far from everything (the usual case): no contact to find, nothing in the way
+            // (the same plan as the tests would give, bit for bit).
+            let clear = self.clear_of_everything(index, plan.pose, margin, grid);
+            if clear {
+                contacts.clear();
+            } else {
+                contact::find_in(self, index, plan.pose, margin, grid, &mut contacts);
+            }
             let solution =
                 contact::solve(&chassis, plan.pose, w, &contacts, left_s, contact::WALL_FRICTION);
             plan.speeds = solution.speeds;
@@ -574,7 +671,7 @@ impl World {
                 plan.speeds,
                 solution.lateral_mm_s,
                 left_s,
-                Against::Robots(grid),
+                if clear { Against::Nothing } else { Against::Robots(grid) },
             );
             plan.path_mm[plan.rounds] = end.1;
             plan.rounds += 1;
@@ -737,6 +834,7 @@ impl World {
             let blocked = |p: Pose| match against {
                 Against::Robots(grid) => self.obstruction_in(index, p, grid),
                 Against::Env => self.obstruction_env(index, p),
+                Against::Nothing => None,
             };
             if blocked(next).is_none() || blocked(pose).is_some() {
                 path_mm += next.position().distance(pose.position());
