@@ -306,17 +306,19 @@ impl World {
         if !(need.is_finite() && p.is_finite()) {
             return false;
         }
+        // Room to spare (false for a NaN too: then the tests decide).
+        let roomy = |room_mm: f64| room_mm > need;
         match self.arenas.get(body.arena).map(|a| &a.shape) {
             Some(ArenaShape::Ellipse { centre, semi_x_mm, semi_y_mm }) => {
                 let d = p - *centre;
                 let rho = ((d.x / semi_x_mm).powi(2) + (d.y / semi_y_mm).powi(2)).sqrt();
-                if !(semi_x_mm.min(*semi_y_mm) * (1.0 - rho) > need) {
+                if !roomy(semi_x_mm.min(*semi_y_mm) * (1.0 - rho)) {
                     return false;
                 }
             }
             Some(ArenaShape::Rect { centre, size_mm }) => {
                 let d = (p - *centre).abs();
-                if !((size_mm.x / 2.0 - d.x).min(size_mm.y / 2.0 - d.y) > need) {
+                if !roomy((size_mm.x / 2.0 - d.x).min(size_mm.y / 2.0 - d.y)) {
                     return false;
                 }
             }
@@ -328,7 +330,7 @@ impl World {
                 Obstacle::Cylinder { centre, radius_mm, .. } => (*centre, *radius_mm),
                 Obstacle::Box { centre, size_mm, .. } => (*centre, (*size_mm / 2.0).length()),
             };
-            if !(p.distance(c) - r > need) {
+            if !roomy(p.distance(c) - r) {
                 return false;
             }
         }
