@@ -788,11 +788,12 @@ impl Sim {
         speeds.clear();
         speeds.extend(self.robots.iter_mut().map(|r| r.machine.wheel_speeds()));
         let dt_s = QUANTUM_T as f64 / crate::time::CPU_CLOCK_HZ as f64;
-        let outcomes = if self.all_pairs || self.world.robots.len() < GRID_MIN_ROBOTS {
-            self.world.step(&speeds, dt_s)
+        let grid = if self.all_pairs || self.world.robots.len() < GRID_MIN_ROBOTS {
+            None
         } else {
-            self.world.step_grid(&speeds, dt_s, &mut self.motion_grid)
+            Some(&mut self.motion_grid)
         };
+        let outcomes = self.world.step_robots(&speeds, dt_s, grid);
         for (i, out) in outcomes.iter().enumerate() {
             if out.speeds != speeds[i] {
                 // Held back: the wheels feel it (they stall, or their tyres slip).
@@ -819,9 +820,10 @@ impl Sim {
     fn run_machines(&mut self, end: Tstates) {
         let start_known = self.start_known();
         let (q, robots, earlier) = self.quantum_parts(end);
-        let mut seats: Vec<Seat<'_>> =
+        let mut seats: PerRobot<Seat<'_>> =
             robots.iter_mut().map(|r| (&mut r.machine, r.transducers.as_slice())).collect();
         let sent = q.run(&mut seats, earlier, &start_known);
+        drop(seats);
         self.new_pings.extend(sent);
     }
 
@@ -855,7 +857,7 @@ impl Sim {
     }
 
     /// Per robot, the other robots' pings of the open quantum its state was run with.
-    fn start_known(&self) -> Vec<Vec<Ping>> {
+    fn start_known(&self) -> PerRobot<Vec<Ping>> {
         (0..self.robots.len())
             .map(|i| self.known.get(i).cloned().flatten().unwrap_or_default())
             .collect()
@@ -1174,6 +1176,13 @@ struct Heard<'a> {
 /// A robot's machine and its transducers, for one quantum's run.
 type Seat<'m> = (&'m mut Machine, &'m [Transducer]);
 
+/// Per-robot lists made every quantum: on the stack up to this many robots (an allocation
+/// each, four a quantum, was 4 % of the default scenario's host instructions).
+const INLINE_ROBOTS: usize = 4;
+
+/// A per-robot list of one quantum (see [`INLINE_ROBOTS`]).
+type PerRobot<T> = smallvec::SmallVec<[T; INLINE_ROBOTS]>;
+
 /// Rounds of [`QuantumRun::run`] at most: each settles the quantum's pings up to a later
 /// T-state than the last (see there), so it cannot take more.
 const MAX_ROUNDS: usize = (QUANTUM_T + MAX_OVERSHOOT_T + 2) as usize;
@@ -1215,7 +1224,7 @@ impl QuantumRun<'_> {
         earlier: &[Ping],
         start_known: &[Vec<Ping>],
     ) -> Vec<Ping> {
-        let saved: Vec<Option<Machine>> = seats
+        let saved: PerRobot<Option<Machine>> = seats
             .iter()
             .enumerate()
             .map(|(i, (m, _))| self.near.is_near(i).then(|| (**m).clone()))
@@ -1255,7 +1264,7 @@ impl QuantumRun<'_> {
     }
 
     /// Every robot once, knowing `known[i]` (on `threads` threads: the same results).
-    fn first_pass(&self, seats: &mut [Seat<'_>], known: &[Vec<Ping>]) -> Vec<Vec<Ping>> {
+    fn first_pass(&self, seats: &mut [Seat<'_>], known: &[Vec<Ping>]) -> PerRobot<Vec<Ping>> {
         let threads = self.threads.clamp(1, seats.len().max(1));
         if threads == 1 {
             return seats

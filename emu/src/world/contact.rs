@@ -387,7 +387,7 @@ pub struct PairContact {
 /// signed-distance call that does not depend on which robot has the lower index, so swapping
 /// two robots' indices gives the same contacts with `a` and `b` swapped.
 pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -> Vec<PairContact> {
-    let fps: Vec<Obb> = world.robots.iter().map(|r| r.footprint()).collect();
+    let fps: super::PerRobot<Obb> = world.robots.iter().map(|r| r.footprint()).collect();
     let max_travel = travel_mm.iter().copied().fold(0.0, f64::max);
     let mut out = Vec::new();
     let mut near = Vec::new();

@@ -256,6 +256,13 @@ pub struct World {
     pub exhaustive_contacts: bool,
 }
 
+/// Per-robot lists every step makes: on the stack up to this many robots (an allocation
+/// each was a few per cent of a small scenario's host instructions).
+const INLINE_ROBOTS: usize = 4;
+
+/// A per-robot list of one step (see [`INLINE_ROBOTS`]).
+pub(crate) type PerRobot<T> = smallvec::SmallVec<[T; INLINE_ROBOTS]>;
+
 /// How far beyond the bounds [`World::clear_of_everything`] adds up a robot must be from
 /// everything for the shortcut (mm): far above the rounding of the contact tests it stands
 /// for (their distances are within 1e-9 mm of exact at arena scales).
@@ -445,7 +452,7 @@ impl World {
     /// every robot moves from the poses at the start of the step, and the poses are committed
     /// together: the result does not depend on the robots' order.
     pub fn step(&mut self, speeds: &[WheelSpeeds], dt_s: f64) -> Vec<StepOutcome> {
-        self.step_all(speeds, dt_s, None)
+        self.step_all(speeds, dt_s, None).into_vec()
     }
 
     /// [`World::step`] with the other robots looked up in a grid (rebuilt into `grid` from
@@ -458,7 +465,21 @@ impl World {
         grid: &mut RobotGrid,
     ) -> Vec<StepOutcome> {
         grid.rebuild(&self.robots, GRID_SLACK_MM);
-        self.step_all(speeds, dt_s, Some(grid))
+        self.step_all(speeds, dt_s, Some(grid)).into_vec()
+    }
+
+    /// [`World::step`] (no grid) or [`World::step_grid`], the outcomes in a list that holds
+    /// a few robots without allocating (the simulation's step every quantum).
+    pub(crate) fn step_robots(
+        &mut self,
+        speeds: &[WheelSpeeds],
+        dt_s: f64,
+        mut grid: Option<&mut RobotGrid>,
+    ) -> PerRobot<StepOutcome> {
+        if let Some(g) = grid.as_deref_mut() {
+            g.rebuild(&self.robots, GRID_SLACK_MM);
+        }
+        self.step_all(speeds, dt_s, grid)
     }
 
     fn step_all(
@@ -466,12 +487,12 @@ impl World {
         speeds: &[WheelSpeeds],
         dt_s: f64,
         mut grid: Option<&mut RobotGrid>,
-    ) -> Vec<StepOutcome> {
+    ) -> PerRobot<StepOutcome> {
         let n = speeds.len().min(self.robots.len());
         let valid = dt_s > 0.0 && dt_s.is_finite();
         // A robot whose step is not finite (a NaN or infinite speed) stays put: in the joint
         // solve it is an infinite mass.
-        let travel: Vec<f64> = (0..self.robots.len())
+        let travel: PerRobot<f64> = (0..self.robots.len())
             .map(|i| {
                 let t = if i < n && valid {
                     self.robots[i].chassis.max_point_travel_mm(speeds[i], dt_s)
@@ -495,7 +516,7 @@ impl World {
         } else {
             Vec::new()
         };
-        let mut coupled = vec![false; self.robots.len()];
+        let mut coupled: PerRobot<bool> = smallvec::smallvec![false; self.robots.len()];
         for p in &pairs {
             coupled[p.a] = true;
             coupled[p.b] = true;
@@ -507,7 +528,7 @@ impl World {
                 *c = true;
             }
         }
-        let mut plans: Vec<Option<Plan>> = (0..n)
+        let mut plans: PerRobot<Option<Plan>> = (0..n)
             .map(|i| {
                 if fixed(i) || coupled[i] {
                     None
