@@ -57,8 +57,17 @@ impl SinCosMemo {
         if let Some(k) = self.keys.iter().position(|&k| k == key) {
             return self.values[k];
         }
+        self.miss(x)
+    }
+
+    /// Not inlined: LLVM takes `sin` and `cos` for pure and, with the lookup inlined into a
+    /// caller, computed them before looking (the memo then saved nothing: the sensors' near
+    /// field paid a `sincos` per robot and quantum, 1.6 % of the default scenario).
+    #[cold]
+    #[inline(never)]
+    fn miss(&mut self, x: f64) -> (f64, f64) {
         let v = x.sin_cos();
-        self.keys[self.next] = key;
+        self.keys[self.next] = x.to_bits();
         self.values[self.next] = v;
         self.next = (self.next + 1) % self.keys.len();
         v
