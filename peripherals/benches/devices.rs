@@ -55,9 +55,10 @@ fn motor_second(c: &mut Criterion) {
     });
 }
 
-/// The first second after a command, from rest: the motor settles (about 1.2 s to the bit),
-/// so the step memo misses nearly every step: what `motor_second` (settled, where the memo
-/// hits) costs without it, plus the memo's look-ups.
+/// The first second after a command, from rest (the motor still settling; `motor_second`
+/// runs a settled one). Both once measured a memo of the last two steps, which paid only
+/// once settled and was removed (`DcMotor::step`): the robots' commands seldom hold a level
+/// long enough.
 fn motor_first_second(c: &mut Criterion) {
     let mut fresh = MotorDriver::new(MotorParams::NOMINAL, MotorParams::NOMINAL);
     fresh.write(MotorDriver::LEFT, 0x40 | 7, Tstates(0));

@@ -104,32 +104,6 @@ pub struct DcMotor {
     /// Remembered exponentials (not state: never saved, rebuilt as the motor runs).
     #[serde(skip)]
     memo: ExpMemo,
-    /// Remembered steps (not state either).
-    #[serde(skip)]
-    steps: StepMemo,
-}
-
-/// The last two steps, by everything a step reads: the bridge state, the supply, the
-/// phase's length, the current and the speed it started from (the parameters never change).
-/// A PWM at a constant level settles into a periodic state that repeats to the bit: about
-/// 1.2 s (10,000 periods) after a change the on- and off-phase start from the same current and
-/// speed every period (`the_pwm_cycle_repeats_to_the_bit_once_settled` below), and from then on
-/// every step is one of the two remembered. The remembered results are what the step would
-/// compute (it is a pure function of the key); only the travel's sum is done again, since
-/// it adds to a different total each time.
-#[derive(Clone, Copy, Default)]
-struct StepMemo {
-    entries: [Option<(StepKey, StepResult)>; 2],
-    next: usize,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct StepKey {
-    state: BridgeState,
-    supply_v: u64,
-    dt_s: u64,
-    i_a: u64,
-    w_rad_s: u64,
 }
 
 #[derive(Clone, Copy)]
@@ -137,23 +111,6 @@ struct StepResult {
     i_a: f64,
     w_rad_s: f64,
     travel_mm: f64,
-}
-
-impl std::fmt::Debug for StepMemo {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("..") // not state: a restored motor prints as the original
-    }
-}
-
-impl StepMemo {
-    fn get(&self, key: &StepKey) -> Option<StepResult> {
-        self.entries.iter().flatten().find(|(k, _)| k == key).map(|(_, r)| *r)
-    }
-
-    fn put(&mut self, key: StepKey, result: StepResult) {
-        self.entries[self.next] = Some((key, result));
-        self.next ^= 1;
-    }
 }
 
 /// `exp(x)` for the few arguments a PWM's phases repeat (the on and off phase, the quantum's
@@ -195,14 +152,7 @@ impl ExpMemo {
 
 impl DcMotor {
     pub fn new(p: MotorParams) -> Self {
-        DcMotor {
-            p,
-            i_a: 0.0,
-            w_rad_s: 0.0,
-            travel_mm: 0.0,
-            memo: ExpMemo::default(),
-            steps: StepMemo::default(),
-        }
+        DcMotor { p, i_a: 0.0, w_rad_s: 0.0, travel_mm: 0.0, memo: ExpMemo::default() }
     }
 
     pub fn params(&self) -> &MotorParams {
@@ -260,32 +210,11 @@ impl DcMotor {
         if dt_s <= 0.0 {
             return;
         }
-        let key = StepKey {
-            state,
-            supply_v: supply_v.to_bits(),
-            dt_s: dt_s.to_bits(),
-            i_a: self.i_a.to_bits(),
-            w_rad_s: self.w_rad_s.to_bits(),
-        };
-        let r = match self.steps.get(&key) {
-            Some(r) => r,
-            None => {
-                let r = self.compute_step(state, supply_v, dt_s);
-                self.steps.put(key, r);
-                r
-            }
-        };
-        self.i_a = r.i_a;
-        self.w_rad_s = r.w_rad_s;
-        self.travel_mm += r.travel_mm;
-    }
-
-    /// [`DcMotor::step`] without the memo (what it remembers).
-    #[cfg(test)]
-    fn step_uncached(&mut self, state: BridgeState, supply_v: f64, dt_s: f64) {
-        if dt_s <= 0.0 {
-            return;
-        }
+        // Not remembered: a step's start state (current, speed) repeats to the bit only once
+        // a PWM level has held for about 1.2 s, which the robots' changing commands seldom
+        // allow; a two-step memo hit 6.7 % of the default scenario's steps and 0.1 % of the
+        // Dwarfs' among poles, and cost more than it saved (3.2 and 2.4 % of their host
+        // instructions, callgrind).
         let r = self.compute_step(state, supply_v, dt_s);
         self.i_a = r.i_a;
         self.w_rad_s = r.w_rad_s;
@@ -389,7 +318,6 @@ impl DcMotor {
             w_rad_s: s.speed_rad_s,
             travel_mm: s.travel_mm,
             memo: ExpMemo::default(),
-            steps: StepMemo::default(),
         }
     }
 }
@@ -406,85 +334,6 @@ mod tests {
             for x in xs {
                 assert_eq!(m.exp(x).to_bits(), x.exp().to_bits(), "exp({x})");
             }
-        }
-    }
-
-    /// The remembered steps give the very bits the step computes: two motors, one through the
-    /// memo, one computing every step, driven by the same phases (a PWM's repeating on and off
-    /// phases, which settle after about 20,000 steps so the memo hits, then mixed with
-    /// pseudo-random bridge states, lengths and supplies that evict it) end every step with the same current, speed and travel.
-    #[test]
-    fn the_step_memo_returns_exactly_what_the_step_computes() {
-        let p = MotorParams::sample(7, 0);
-        let (mut a, mut b) = (DcMotor::new(p), DcMotor::new(p));
-        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-        let mut hits = 0;
-        for k in 0..200_000u64 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            let (state, dt_s, supply_v) = if k < 100_000 || k % 5000 < 4000 {
-                // a PWM at level 10 of 15: 640 T on, 320 T off
-                if k % 2 == 0 {
-                    (BridgeState::Drive(1), 640.0 / 8e6, 6.0)
-                } else {
-                    (BridgeState::Brake, 320.0 / 8e6, 6.0)
-                }
-            } else {
-                let state = [
-                    BridgeState::Drive(1),
-                    BridgeState::Drive(-1),
-                    BridgeState::Brake,
-                    BridgeState::Coast,
-                ][(x % 4) as usize];
-                if (x >> 30) % 8 == 0 {
-                    // the same start state again, with another phase: a key that missed any
-                    // field would hand back another step's result
-                    (a.i_a, a.w_rad_s, b.i_a, b.w_rad_s) = (0.5, 100.0, 0.5, 100.0);
-                }
-                (state, ((x >> 8) % 960 + 1) as f64 / 8e6, [6.0, 5.5][((x >> 20) % 2) as usize])
-            };
-            if a.steps
-                .get(&StepKey {
-                    state,
-                    supply_v: f64::to_bits(supply_v),
-                    dt_s: dt_s.to_bits(),
-                    i_a: a.i_a.to_bits(),
-                    w_rad_s: a.w_rad_s.to_bits(),
-                })
-                .is_some()
-            {
-                hits += 1;
-            }
-            a.step(state, supply_v, dt_s);
-            b.step_uncached(state, supply_v, dt_s);
-            assert_eq!(
-                (a.i_a.to_bits(), a.w_rad_s.to_bits(), a.travel_mm.to_bits()),
-                (b.i_a.to_bits(), b.w_rad_s.to_bits(), b.travel_mm.to_bits()),
-                "step {k}"
-            );
-        }
-        assert!(hits > 10_000, "the memo was used {hits} times");
-    }
-
-    /// Why the memo pays: at a constant PWM level the period's start state (current, speed)
-    /// repeats to the bit. The period map contracts by e^(-120 us / 40.6 ms) per period
-    /// (tau_m), so an initial error of 800 rad/s falls below one ulp (1.1e-13 at 800 rad/s) in
-    /// about ln(800 / 1.1e-13) * 40.6 ms / 120 us = 10,000 periods; allow 30,000.
-    #[test]
-    fn the_pwm_cycle_repeats_to_the_bit_once_settled() {
-        for level in [5u32, 10, 14] {
-            let mut m = DcMotor::new(MotorParams::sample(3, 1));
-            let on_s = (64 * level) as f64 / 8e6;
-            let off_s = (64 * (15 - level)) as f64 / 8e6;
-            let mut last = (0, 0);
-            let settled = (0..30_000).position(|_| {
-                m.step(BridgeState::Drive(1), 6.0, on_s);
-                m.step(BridgeState::Brake, 6.0, off_s);
-                let now = (m.i_a.to_bits(), m.w_rad_s.to_bits());
-                std::mem::replace(&mut last, now) == now
-            });
-            assert!(settled.is_some_and(|k| k > 1000), "level {level}: {settled:?}");
         }
     }
 
