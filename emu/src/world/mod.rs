@@ -492,25 +492,23 @@ impl World {
         let valid = dt_s > 0.0 && dt_s.is_finite();
         // A robot whose step is not finite (a NaN or infinite speed) stays put: in the joint
         // solve it is an infinite mass.
-        let travel: PerRobot<f64> = (0..self.robots.len())
+        // Each robot's largest point travel this step (0 for one that stays put), and whether
+        // it stays put: not stepped, or its step is not finite.
+        let (travel, is_fixed): (PerRobot<f64>, PerRobot<bool>) = (0..self.robots.len())
             .map(|i| {
-                let t = if i < n && valid {
-                    self.robots[i].chassis.max_point_travel_mm(speeds[i], dt_s)
+                if i < n && valid {
+                    let t = self.robots[i].chassis.max_point_travel_mm(speeds[i], dt_s);
+                    if t.is_finite() {
+                        (t, false)
+                    } else {
+                        (0.0, true)
+                    }
                 } else {
-                    0.0
-                };
-                if t.is_finite() {
-                    t
-                } else {
-                    0.0
+                    (0.0, true)
                 }
             })
-            .collect();
-        let fixed = |i: usize| {
-            !valid
-                || i >= n
-                || !self.robots[i].chassis.max_point_travel_mm(speeds[i], dt_s).is_finite()
-        };
+            .unzip();
+        let fixed = |i: usize| is_fixed[i];
         let pairs = if valid && n > 1 {
             contact::robot_pairs(self, &travel, grid.as_deref())
         } else {
