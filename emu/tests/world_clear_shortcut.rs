@@ -1,5 +1,6 @@
 //! `World::clear_of_everything` lets a step far from everything skip the contact search and
-//! the sub-steps' obstruction tests. It is a pure shortcut: worlds stepped with it and with
+//! the sub-steps' obstruction tests, and the robot pairs skip the footprints of robots whose
+//! reach circles are apart. They are pure shortcuts: worlds stepped with them and with
 //! `exhaustive_contacts` (every test run) end in the same state bit for bit, with the same
 //! outcomes, in ellipses and rectangles, among obstacles and robots, near walls and touching.
 

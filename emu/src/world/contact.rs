@@ -387,12 +387,21 @@ pub struct PairContact {
 /// signed-distance call that does not depend on which robot has the lower index, so swapping
 /// two robots' indices gives the same contacts with `a` and `b` swapped.
 pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -> Vec<PairContact> {
-    let fps: super::PerRobot<Obb> = world.robots.iter().map(|r| r.footprint()).collect();
+    let n = world.robots.len();
+    // Footprints made when a pair first needs one (most robots are far from every other).
+    let mut fps: super::PerRobot<Option<Obb>> = smallvec::smallvec![None; n];
+    for (i, f) in fps.iter_mut().enumerate() {
+        // With a grid, each robot's footprint centre is looked up; without, only the pairs
+        // whose reach circles come within the margin look at footprints.
+        if grid.is_some() || (0..n).any(|j| j != i && within_reach(world, travel_mm, i, j)) {
+            *f = Some(world.robots[i].footprint());
+        }
+    }
     let max_travel = travel_mm.iter().copied().fold(0.0, f64::max);
     let mut out = Vec::new();
     let mut near = Vec::new();
-    for i in 0..fps.len() {
-        let fi = &fps[i];
+    for i in 0..n {
+        let Some(fi) = &fps[i] else { continue };
         let others: &[usize] = match grid {
             Some(g) => {
                 let reach = fi.half_mm.length() + g.max_radius_mm() + CONTACT_MARGIN_MM;
@@ -402,10 +411,10 @@ pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -
             None => &[],
         };
         let mut pair = |j: usize| {
-            if j <= i {
+            if j <= i || !within_reach(world, travel_mm, i, j) {
                 return;
             }
-            let fj = &fps[j];
+            let Some(fj) = &fps[j] else { return };
             let margin = CONTACT_MARGIN_MM + travel_mm[i] + travel_mm[j];
             if fi.centre.distance(fj.centre) > fi.half_mm.length() + fj.half_mm.length() + margin {
                 return;
@@ -424,10 +433,26 @@ pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -
         if grid.is_some() {
             others.iter().for_each(|&j| pair(j));
         } else {
-            (0..fps.len()).for_each(&mut pair);
+            (0..n).for_each(&mut pair);
         }
     }
     out
+}
+
+/// Whether robots `i` and `j` may come within [`robot_pairs`]' margin of each other: false
+/// only where their reach circles about the rear axles (which hold the footprints) are
+/// farther apart than the margin, so no corner of one can be within it of the other (always
+/// true with [`World::exhaustive_contacts`], the reference path).
+fn within_reach(world: &World, travel_mm: &[f64], i: usize, j: usize) -> bool {
+    if world.exhaustive_contacts {
+        return true;
+    }
+    let (a, b) = (&world.robots[i], &world.robots[j]);
+    let margin = CONTACT_MARGIN_MM + travel_mm[i] + travel_mm[j];
+    let reach = a.chassis.reach_mm() + b.chassis.reach_mm() + margin + 1.0;
+    // NaN (a broken pose) is "may": the footprints' own tests decide.
+    let d2 = a.pose.position().distance_squared(b.pose.position());
+    d2.partial_cmp(&(reach * reach)) != Some(std::cmp::Ordering::Greater)
 }
 
 /// One robot in a joint solve.

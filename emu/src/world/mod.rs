@@ -250,8 +250,9 @@ pub struct World {
     #[serde(default)]
     pub materials: Materials,
     /// Look for contacts on every step, even where [`World::clear_of_everything`] proves
-    /// there are none (the reference path the shortcut must match; tests and benches only;
-    /// never saved).
+    /// there are none, and test every pair of robots' footprints, even where their reach
+    /// circles are apart (the reference path the shortcuts must match; tests and benches
+    /// only; never saved).
     #[serde(skip)]
     pub exhaustive_contacts: bool,
 }
