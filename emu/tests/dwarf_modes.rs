@@ -82,18 +82,40 @@ fn swept(track: &[(f64, f64)]) -> f64 {
         .sum()
 }
 
+/// Distance (mm) from `(x, y)` inside the test's ellipse to its wall: the nearest of 1,440
+/// points along it (at most 2 mm over the true distance on this ellipse).
+fn to_wall_mm(x: f64, y: f64) -> f64 {
+    (0..1440)
+        .map(|k| {
+            let t = k as f64 / 1440.0 * std::f64::consts::TAU;
+            (900.0 * t.cos() - x).hypot(650.0 * t.sin() - y)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Where the wall modes keep the robot's centre (mm from the wall), and for how much of the
+/// time at least: paper.dwarf's "about 150-220 mm" is the left pair's range, the pair stands
+/// 100 mm ahead of the axle and 35 mm in from the centre line, and the zig-zag swings the
+/// nose; fixed before the runs below were judged on it.
+const WALL_BAND_MM: std::ops::RangeInclusive<f64> = 150.0..=300.0;
+const WALL_BAND_SHARE: f64 = 0.8;
+
 #[test]
 fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
-    // Measured (release, seed 3, 600 s), on the paper's painted wall: modes 2 and 3 136.2 and
-    // 137.1 laps, mean radius 0.90, but in contact with the wall 99.9 % of the time: they
-    // scrape round it rather than follow it at 150-220 mm as paper.dwarf says. Sliding along
-    // it, the pairs (25 degrees out) meet it at about 65 degrees from its normal and hear
-    // nothing, so the table reads "nothing in range". Tried once, not kept: curving in when
-    // nothing is heard (F5 F7 / F7 F5 instead of F7 F7): 114.0 and 114.3 laps, still 99.9 %.
-    //   On a rough wall (`material = "rough"`, whose diffuse echo reaches the pairs at a
-    // slant) the same tables follow it at a distance: a 120 s run of mode 2 went 29.7 laps at
-    // mean radius 0.76 with no contact. So: laps on both walls; on the rough one, also clear
-    // of it (in contact at most 3 % of the time, as the labs ask).
+    // Measured (release, seed 3, 600 s). The zig-zag tables (2026-12-25: curve in until the
+    // pair hears the wall at 150-219 mm, then turn away on the spot), designed on seeds 4-7:
+    //   painted wall: mode 2 150.9 laps clockwise, mode 3 147.3 anticlockwise, mean radius
+    //   0.63, never in contact, the centre 150-300 mm from the wall 99.6 and 99.9 % of the
+    //   time; rough wall: 163.6 and 159.0 laps, 99.5 and 99.8 %, the same otherwise.
+    // The first tables (straight on when nothing is heard, curve away only below 150 mm), on
+    // the painted wall: 136.2 and 137.1 laps, mean radius 0.90, in contact 99.9 % of the
+    // time: alongside the wall the pairs (25 degrees out) meet it about 65 degrees off its
+    // normal and hear nothing, so the table reads "nothing in range" and drives on, blind.
+    // Curving in when nothing was heard (F5 F7 / F7 F5), still waiting until below 150 mm to
+    // turn away: 114.0 and 114.3 laps, still 99.9 %. On the rough wall those tables went
+    // round at mean radius 0.76 without contact (its diffuse echo reaches the pairs at a
+    // slant). So now: laps, clear of the wall (in contact at most 3 % of the time, as the labs
+    // ask) and at the following distance, on both walls.
     for material in ["painted", "rough"] {
         let arena = ELLIPSE.replace(
             "semi_y_mm = 650.0\n",
@@ -111,17 +133,23 @@ fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
                 .map(|(x, y)| ((x / 900.0).powi(2) + (y / 650.0).powi(2)).sqrt())
                 .sum::<f64>()
                 / t.len() as f64;
+            let in_band =
+                t.iter().filter(|(x, y)| WALL_BAND_MM.contains(&to_wall_mm(*x, *y))).count() as f64
+                    / t.len() as f64;
             println!(
-                "mode {mode}, {material} wall, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's, in contact {:.1} % of the time",
-                100.0 * touching
+                "mode {mode}, {material} wall, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's, in contact {:.1} % of the time, centre 150-300 mm from the wall {:.1} % of it",
+                100.0 * touching,
+                100.0 * in_band
             );
             // Wall on the left (mode 2) goes round clockwise, on the right anticlockwise;
             // at least one whole lap in ten minutes, keeping to the outer part of the arena.
             assert!(sign * laps >= 1.0, "mode {mode}, {material}: {laps} laps");
             assert!(rho > 0.6, "mode {mode}, {material}: {rho}");
-            if material == "rough" {
-                assert!(touching <= 0.03, "mode {mode} scrapes the rough wall: {touching}");
-            }
+            assert!(touching <= 0.03, "mode {mode} scrapes the {material} wall: {touching}");
+            assert!(
+                in_band >= WALL_BAND_SHARE,
+                "mode {mode}, {material}: centre 150-300 mm from the wall only {in_band} of the time"
+            );
         }
     }
 }
