@@ -1,5 +1,6 @@
 //! Seven Dwarf modes 4-15 doing what `asm-learner/dwarfs/paper.dwarf` says of each (modes 0-3
-//! have their ten-minute tests in `dwarf_modes.rs`). Each test puts one Dwarf where its
+//! have their ten-minute tests in `dwarf_modes.rs`; mode 10 is measured, not tested: see its
+//! comment in paper.dwarf). Each test puts one Dwarf where its
 //! documented behaviour shows and checks it against what the table's speeds imply; the bars
 //! were written from the documentation and the drive's figures before the runs (F7 is about
 //! 1 m/s, the wheels 120 mm apart; the pairs latch 40 times a second and see 15-500 mm).
