@@ -10,31 +10,8 @@
 //! (SEEDS as `1-8`; MATERIAL painted by default).
 use robo80_emu::scenario::Scenario;
 use robo80_emu::sim::{Sim, SimOptions};
-use robo80_emu::testing::run_counting_contact;
+use robo80_emu::testing::{ellipse_wall_gap_mm, laps_round_origin, run_counting_contact};
 use robo80_emu::time::Tstates;
-
-/// The heading change along `track`, summed (radians; negative clockwise).
-fn swept(track: &[(f64, f64)]) -> f64 {
-    let angles: Vec<f64> = track.iter().map(|(x, y)| y.atan2(*x)).collect();
-    angles
-        .windows(2)
-        .map(|w| {
-            let a = w[1] - w[0];
-            (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-        })
-        .sum()
-}
-
-/// Distance (mm) from `(x, y)` inside the ellipse to its wall, by a fine search over the
-/// wall's points (exact enough for a share of the time).
-fn to_wall_mm(x: f64, y: f64) -> f64 {
-    (0..720)
-        .map(|k| {
-            let t = k as f64 / 720.0 * std::f64::consts::TAU;
-            (900.0 * t.cos() - x).hypot(650.0 * t.sin() - y)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -64,13 +41,13 @@ fn main() {
                     let touching =
                         run_counting_contact(&mut sim, Tstates::from_ms(seconds * 1000), 0);
                     let t: Vec<(f64, f64)> = sim.poses.iter().map(|p| (p.x_mm, p.y_mm)).collect();
-                    let laps = swept(&t) / std::f64::consts::TAU;
+                    let laps = laps_round_origin(&t);
                     let rho = t
                         .iter()
                         .map(|(x, y)| ((x / 900.0).powi(2) + (y / 650.0).powi(2)).sqrt())
                         .sum::<f64>()
                         / t.len() as f64;
-                    let gaps: Vec<f64> = t.iter().map(|(x, y)| to_wall_mm(*x, *y)).collect();
+                    let gaps: Vec<f64> = t.iter().map(|(x, y)| ellipse_wall_gap_mm(*x, *y, 900.0, 650.0)).collect();
                     let band = gaps.iter().filter(|g| (150.0..=300.0).contains(*g)).count()
                         as f64
                         / t.len() as f64;

@@ -161,9 +161,53 @@ pub fn cells_visited(
     seen as f64 / cells.max(1) as f64
 }
 
+/// Revolutions `track` (positions, mm) went round the origin, positive anticlockwise: the
+/// bearing's change from point to point, each taken the short way round (so samples must be
+/// less than half a turn apart as seen from the origin).
+pub fn laps_round_origin(track: &[(f64, f64)]) -> f64 {
+    let bearings: Vec<f64> = track.iter().map(|(x, y)| y.atan2(*x)).collect();
+    let swept: f64 = bearings
+        .windows(2)
+        .map(|w| {
+            let a = w[1] - w[0];
+            (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+        })
+        .sum();
+    swept / std::f64::consts::TAU
+}
+
+/// Distance (mm) from `(x, y)` to the wall of the ellipse with semi-axes `a_mm` (along x) and
+/// `b_mm` centred at the origin: the nearest of 1,440 points along it, a quarter degree of
+/// its parameter apart (at most 2 mm over the true distance for the paper's 900 x 650 mm).
+pub fn ellipse_wall_gap_mm(x: f64, y: f64, a_mm: f64, b_mm: f64) -> f64 {
+    (0..1440)
+        .map(|k| {
+            let t = k as f64 / 1440.0 * std::f64::consts::TAU;
+            (a_mm * t.cos() - x).hypot(b_mm * t.sin() - y)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn laps_and_wall_gap_by_hand() {
+        // A square about the origin, corner to corner, twice round anticlockwise: 2 laps;
+        // backwards -2.
+        let sq = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
+        let track: Vec<(f64, f64)> = sq.iter().cycle().take(9).copied().collect();
+        assert!((laps_round_origin(&track) - 2.0).abs() < 1e-12);
+        let back: Vec<(f64, f64)> = track.iter().rev().copied().collect();
+        assert!((laps_round_origin(&back) + 2.0).abs() < 1e-12);
+        // The paper's ellipse: from the centre the nearest wall is the minor semi-axis (650),
+        // from (0, 400) 250 mm, from (700, 0) 200 mm.
+        for (x, y, gap) in [(0.0, 0.0, 650.0), (0.0, 400.0, 250.0), (700.0, 0.0, 200.0)] {
+            let g = ellipse_wall_gap_mm(x, y, 900.0, 650.0);
+            assert!((g - gap).abs() < 2.0, "({x}, {y}): {g}");
+        }
+    }
 
     #[test]
     fn cells_visited_counts_the_reachable_cells_a_track_entered() {

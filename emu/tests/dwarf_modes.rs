@@ -3,7 +3,9 @@
 
 use robo80_emu::scenario::Scenario;
 use robo80_emu::sim::{Sim, SimOptions};
-use robo80_emu::testing::{cells_visited, run_counting_contact};
+use robo80_emu::testing::{
+    cells_visited, ellipse_wall_gap_mm, laps_round_origin, run_counting_contact,
+};
 use robo80_emu::time::Tstates;
 use robo80_rom::eeprom;
 
@@ -71,28 +73,6 @@ fn every_mode_is_defined_and_named() {
     }
 }
 
-/// The angle swept around the arena's centre by a track (radians, signed).
-fn swept(track: &[(f64, f64)]) -> f64 {
-    track
-        .windows(2)
-        .map(|w| {
-            let a = w[1].1.atan2(w[1].0) - w[0].1.atan2(w[0].0);
-            (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-        })
-        .sum()
-}
-
-/// Distance (mm) from `(x, y)` inside the test's ellipse to its wall: the nearest of 1,440
-/// points along it (at most 2 mm over the true distance on this ellipse).
-fn to_wall_mm(x: f64, y: f64) -> f64 {
-    (0..1440)
-        .map(|k| {
-            let t = k as f64 / 1440.0 * std::f64::consts::TAU;
-            (900.0 * t.cos() - x).hypot(650.0 * t.sin() - y)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Where the wall modes keep the robot's centre (mm from the wall), and for how much of the
 /// time at least: paper.dwarf's "about 150-220 mm" is the left pair's range, the pair stands
 /// 100 mm ahead of the axle and 35 mm in from the centre line, and the zig-zag swings the
@@ -126,16 +106,18 @@ fn wall_modes_follow_the_wall_around_the_whole_ellipse() {
                 format!("seed = 3\nduration_s = 600.0\n{arena}{}", dwarf(mode, 0.0, 0.0, 90.0));
             let (sim, touching) = run_touching(&toml, 600);
             let t = track(&sim, 0);
-            let laps = swept(&t) / std::f64::consts::TAU;
+            let laps = laps_round_origin(&t);
             // Near the wall: the centre's mean elliptical radius (1 on the wall).
             let rho: f64 = t
                 .iter()
                 .map(|(x, y)| ((x / 900.0).powi(2) + (y / 650.0).powi(2)).sqrt())
                 .sum::<f64>()
                 / t.len() as f64;
-            let in_band =
-                t.iter().filter(|(x, y)| WALL_BAND_MM.contains(&to_wall_mm(*x, *y))).count() as f64
-                    / t.len() as f64;
+            let in_band = t
+                .iter()
+                .filter(|(x, y)| WALL_BAND_MM.contains(&ellipse_wall_gap_mm(*x, *y, 900.0, 650.0)))
+                .count() as f64
+                / t.len() as f64;
             println!(
                 "mode {mode}, {material} wall, 600 s: {laps:.1} laps, mean radius {rho:.2} of the wall's, in contact {:.1} % of the time, centre 150-300 mm from the wall {:.1} % of it",
                 100.0 * touching,
