@@ -39,12 +39,15 @@ fn log(sim: &Sim) -> Vec<(f64, f64, f64, f64)> {
     sim.poses
         .iter()
         .filter(|p| p.robot == 0)
-        .map(|p| (p.t.0 as f64 / 8e6, p.x_mm, p.y_mm, p.heading_deg))
+        .map(|p| {
+            (p.t.0 as f64 / robo80_emu::time::CPU_CLOCK_HZ as f64, p.x_mm, p.y_mm, p.heading_deg)
+        })
         .collect()
 }
 
 /// Net turn (revolutions, positive anticlockwise) over the log: the heading unwrapped sample
-/// to sample (at most 1.7 turns a second on the spot, so under half a turn between samples).
+/// to sample (at most 2.7 turns a second, F7 R7 on the spot, so under half a turn between
+/// samples).
 fn net_turns(log: &[(f64, f64, f64, f64)]) -> f64 {
     log.windows(2).map(|w| (w[1].3 - w[0].3 + 180.0).rem_euclid(360.0) - 180.0).sum::<f64>() / 360.0
 }
@@ -228,7 +231,8 @@ fn mode_6_cautious_is_mode_0_at_half_speed() {
 fn mode_14_turns_earlier_than_mode_0() {
     // Straight at the wall from the ellipse's centre: mode 0 first veers at 220-289 mm
     // (code 3), mode 14 at 290-429 (codes 4-5, "veer from 360 mm"): mode 14's first turn
-    // begins farther from the wall, at least 290 mm from a pair (the pairs on the nose).
+    // begins farther from the wall: read at 290 mm or more, less what it drives (about 1 m/s)
+    // before its heading has turned 3 degrees, so at least 250 mm from the nose.
     let first_turn_gap = |mode| {
         let l = log(&run(&format!("{ELLIPSE}{}", dwarf(mode, 0.0, 0.0, 90.0)), 3).0);
         let turned = l.iter().find(|p| (p.3 - 90.0).abs() > 3.0).expect("it turns");
