@@ -10,8 +10,8 @@
 #
 # Why not `cargo fuzz run` here: installing cargo-fuzz compiles it from source (minutes of
 # CI's 2 cores on every fresh machine), and it builds the same binaries this does. No
-# AddressSanitizer: the workspace forbids unsafe code, so ASan would watch only the C of zstd
-# and libFuzzer itself, at half the speed; what the fuzzers look for is a panic (a slice out of
+# AddressSanitizer: the workspace forbids unsafe code and the fuzzed crates link no C, so ASan
+# would watch only libFuzzer itself, at half the speed; what the fuzzers look for is a panic (a slice out of
 # range, an unwrap, an overflow: debug assertions and overflow checks are on, as cargo-fuzz
 # has them without -O). A hang shows as a run that does not end.
 # `cargo fuzz run <target>` (RUSTC_BOOTSTRAP=1 on stable) still works on the same fuzz/ crate.

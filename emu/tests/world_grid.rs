@@ -142,7 +142,12 @@ fn a_crowded_simulation_is_the_same_through_the_grid_as_all_pairs() {
         sim.run_until(Tstates::from_ms(2000), |_| {});
         sim
     };
-    let (a, b) = (run(true), run(false));
+    // The two runs side by side (the slowest test of the suite; independent runs).
+    let (a, b) = std::thread::scope(|s| {
+        let all_pairs = s.spawn(|| run(true));
+        let grid = run(false);
+        (all_pairs.join().expect("all-pairs run"), grid)
+    });
     assert_eq!(a.world, b.world);
     assert_eq!(a.poses, b.poses);
     assert_eq!(a.events, b.events);

@@ -354,8 +354,10 @@ fn singlestep_v1(path: &std::path::Path) {
     let path = path.display().to_string();
     let filter = std::env::var("ROBO80_SST_FILTER").unwrap_or_default();
     let file = std::fs::File::open(&path).unwrap_or_else(|e| panic!("cannot open {path}: {e}"));
-    let mut decoder = zstd::stream::read::Decoder::new(file).expect("zstd decoder");
-    decoder.window_log_max(30).expect("zstd window");
+    // ruzstd, a pure-Rust decoder: the C library's build alone took 145 s of CI's two cores.
+    // The suite's frame has a 1 GiB window (`zstd --long=30`), which ruzstd accepts as is.
+    let decoder = ruzstd::decoding::StreamingDecoder::new(std::io::BufReader::new(file))
+        .unwrap_or_else(|e| panic!("{path}: not a zstd stream: {e}"));
     let mut archive = tar::Archive::new(decoder);
 
     let results: Arc<Mutex<BTreeMap<String, Result<FileResult, String>>>> = Default::default();

@@ -433,6 +433,14 @@ impl Bus for LearnerBus<'_> {
     }
 }
 
+/// [`Z80::step`] over the board's bus, as one out-of-line copy for the single-step and probed
+/// paths: every call of `Z80::step` inlines the core's whole decoder (70-100 KB of code, and
+/// build time with it); the hot loop of [`LearningRobot::run_until`] keeps its own.
+#[inline(never)]
+fn step_out_of_line(cpu: &mut Z80, bus: &mut LearnerBus<'_>) -> u32 {
+    cpu.step(bus)
+}
+
 impl LearningRobot {
     /// A robot running `rom` (at most 32 KiB, the rest of the EPROM reads FFh).
     pub fn new(rom: &[u8], cfg: LearnerConfig) -> Result<Self, BoardError> {
@@ -450,7 +458,7 @@ impl LearningRobot {
     // the bodies (and the core's step over `LearnerBus`) are compiled once, in this crate.
     fn step_in(&mut self, env: &mut dyn Surroundings) -> u32 {
         let mut bus = LearnerBus::new(&mut self.hw, env);
-        self.cpu.step(&mut bus)
+        step_out_of_line(&mut self.cpu, &mut bus)
     }
 
     /// Runs until the CPU clock reaches `until`; the last instruction may end past it. A CPU in
@@ -577,7 +585,7 @@ impl LearningRobot {
             }
             if self.cpu.t < until {
                 let mut bus = LearnerBus::new(&mut self.hw, &mut *env);
-                self.cpu.step(&mut bus);
+                step_out_of_line(&mut self.cpu, &mut bus);
             }
             let mut cycles =
                 self.hw.trace.take().unwrap_or_else(|| BusTrace::new(TraceFilter::All, 0));
