@@ -527,15 +527,13 @@ impl World {
                 *c = true;
             }
         }
-        let mut plans: PerRobot<Option<Plan>> = (0..n)
-            .map(|i| {
-                if fixed(i) || coupled[i] {
-                    None
-                } else {
-                    Some(self.plan_alone(i, speeds[i], dt_s, grid.as_deref()))
-                }
-            })
-            .collect();
+        // Filled in place: collecting them moved each Plan (a memcpy per robot per step).
+        let mut plans: PerRobot<Option<Plan>> = smallvec::smallvec![None; n];
+        for (i, plan) in plans.iter_mut().enumerate() {
+            if !(fixed(i) || coupled[i]) {
+                *plan = Some(self.plan_alone(i, speeds[i], dt_s, grid.as_deref()));
+            }
+        }
         if coupled.iter().any(|&c| c) {
             // Robots beyond the speeds given are not stepped: held, an infinite mass.
             let group: Vec<usize> = (0..self.robots.len()).filter(|&i| coupled[i]).collect();
@@ -592,8 +590,9 @@ impl World {
                 g.update(i, &self.robots[i]);
             }
         }
+        // By reference: moving each Plan out was a memcpy per robot per step.
         plans
-            .into_iter()
+            .iter()
             .enumerate()
             .map(|(i, plan)| match plan {
                 None => StepOutcome {
