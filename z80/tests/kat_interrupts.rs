@@ -35,7 +35,7 @@ fn enable(cpu: &mut Z80, im: u8) {
 }
 
 fn steps(cpu: &mut Z80, bus: &mut RecBus, n: usize) -> Vec<u32> {
-    (0..n).map(|_| kat_support::step(cpu, bus)).collect()
+    (0..n).map(|_| cpu.step_out_of_line(bus)).collect()
 }
 
 /// EI; NOP with /INT asserted all along: EI enables, but no maskable interrupt is accepted
@@ -120,17 +120,17 @@ fn halt_runs_nop_cycles_until_an_interrupt_and_pushes_the_address_after_halt() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 1);
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 4);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 4);
     assert!(cpu.regs.halted);
     assert_eq!(cpu.regs.pc, 0x0101);
     for k in 1..=4u8 {
-        assert_eq!(kat_support::step(&mut cpu, &mut bus), 4, "HALT NOP cycle {k}");
+        assert_eq!(cpu.step_out_of_line(&mut bus), 4, "HALT NOP cycle {k}");
         assert!(cpu.regs.halted);
         assert_eq!(cpu.regs.pc, 0x0101, "PC stays at HALT + 1");
         assert_eq!(cpu.regs.r, 1 + k, "R counts every HALT M1 cycle");
     }
     assert_eq!(cpu.t.0, 20);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 13);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 13);
     assert!(!cpu.regs.halted);
     assert_eq!(cpu.t.0, 33);
     assert_eq!(cpu.regs.pc, 0x0038);
@@ -152,7 +152,7 @@ fn im1_acceptance_takes_13_t_and_jumps_to_0038h() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 1);
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 13);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 13);
     assert_eq!((cpu.regs.pc, cpu.regs.sp, cpu.regs.wz), (0x0038, 0x7FFE, 0x0038));
     assert_eq!(bus.word(0x7FFE), 0x0100);
     assert_eq!(cpu.regs.r, 1);
@@ -171,7 +171,7 @@ fn im2_reads_the_vector_from_i_and_the_bus_byte() {
     enable(&mut cpu, 2);
     cpu.regs.i = 0x80;
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 19);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 19);
     assert_eq!(cpu.regs.pc, 0x9000);
     // WZ holds the address jumped to (it was loaded through WZ, as for JP nn).
     assert_eq!(cpu.regs.wz, 0x9000);
@@ -200,7 +200,7 @@ fn im0_executes_rst_38h_from_the_bus_in_13_t() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 0);
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 13);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 13);
     assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0038, 0x7FFE));
     assert_eq!(bus.word(0x7FFE), 0x0100);
     assert_eq!(bus.of(Kind::Ack), [acc(Kind::Ack, 0, 0xFF, 2)]);
@@ -219,7 +219,7 @@ fn im0_executes_the_rst_the_device_supplies() {
     bus.ack_byte = 0xD7;
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 0);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 13);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 13);
     assert_eq!(cpu.regs.pc, 0x0010);
     assert_eq!(bus.word(0x7FFE), 0x0100);
 }
@@ -247,7 +247,7 @@ fn nmi_takes_11_t_and_retn_restores_iff1_from_iff2() {
     assert!(bus.of(Kind::Ack).is_empty(), "an NMI has no acknowledge cycle");
 
     // RETN: M1 4 + M1 4 + MR 3 + MR 3 = 14.
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 14);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 14);
     assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0102, 0x8000));
     assert!(cpu.regs.iff1 && cpu.regs.iff2);
     assert_eq!(cpu.t.0, 8 + 11 + 14);
@@ -286,11 +286,11 @@ fn nmi_has_priority_over_int() {
     bus.nmi_at = Some(0);
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 1);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 11);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 11);
     assert_eq!(cpu.regs.pc, 0x0066);
     // IFF1 is now 0, so the still-asserted /INT must wait: the next step is the RETN-less NOP
     // at 0066h (memory is 0 there).
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 4);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 4);
     assert_eq!(cpu.regs.pc, 0x0067);
 }
 
@@ -304,7 +304,7 @@ fn an_interrupt_right_after_ld_a_i_clears_p_v() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 1);
     cpu.regs.i = 0x55;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 9);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 9);
     assert_eq!((cpu.regs.a, cpu.regs.f), (0x55, P_V));
 
     // /INT asserted at T = 4, inside LD A,I (0..9): accepted right after it.
@@ -368,7 +368,7 @@ fn reti_returns_to_the_instruction_after_halt() {
     assert_eq!(steps(&mut cpu, &mut bus, 5), [4, 4, 13, 4, 14]);
     assert_eq!(cpu.regs.pc, 0x0101);
     assert!(!cpu.regs.halted);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 4);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 4);
     assert_eq!((cpu.regs.pc, cpu.regs.sp), (0x0102, 0x8000));
     assert!(cpu.regs.iff1 && cpu.regs.iff2);
     assert_eq!(cpu.t.0, 43);
@@ -488,7 +488,7 @@ fn im0_call_nn_takes_its_operands_from_the_device_and_pushes_the_interrupted_pc(
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 0);
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 19);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 19);
     assert_eq!((cpu.regs.pc, cpu.regs.wz, cpu.regs.sp), (0x1234, 0x1234, 0x7FFE));
     assert_eq!(bus.word(0x7FFE), 0x0100, "returns to the interrupted instruction");
     assert_eq!(cpu.regs.r, 1, "one M1 (the acknowledge); the operand reads are not M1");
@@ -519,12 +519,12 @@ fn im0_cb_prefix_fetches_its_opcode_in_a_second_acknowledge() {
     enable(&mut cpu, 0);
     cpu.regs.b = 0x80;
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 12);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 12);
     assert_eq!((cpu.regs.b, cpu.regs.f), (0x01, 0x01));
     assert_eq!(cpu.regs.pc, 0x0100);
     assert_eq!(cpu.regs.r, 2);
     assert_eq!(bus.of(Kind::Ack), [acc(Kind::Ack, 0, 0xCB, 2), acc(Kind::Ack, 0, 0x00, 8)]);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 4, "then the interrupted NOP");
+    assert_eq!(cpu.step_out_of_line(&mut bus), 4, "then the interrupted NOP");
     assert_eq!(cpu.regs.pc, 0x0101);
 }
 
@@ -540,7 +540,7 @@ fn im0_ed_instruction_with_operands() {
     enable(&mut cpu, 0);
     cpu.regs.set_bc(0xBEEF);
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 24);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 24);
     assert_eq!(cpu.regs.pc, 0x0100);
     assert_eq!(cpu.regs.wz, 0x9001);
     assert_eq!(cpu.regs.r, 2);
@@ -572,7 +572,7 @@ fn im0_ddcb_instruction_takes_displacement_and_opcode_from_the_device() {
     enable(&mut cpu, 0);
     cpu.regs.ix = 0x9000;
 
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 27);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 27);
     assert_eq!(bus.mem[0x9005], 0x01);
     assert_eq!((cpu.regs.pc, cpu.regs.wz), (0x0100, 0x9005));
     assert_eq!(cpu.regs.r, 2, "two M1 cycles: DD and CB");
@@ -598,7 +598,7 @@ fn im0_jr_is_relative_to_the_interrupted_pc() {
     bus.int_from(0);
     let mut cpu = cpu_at(0x0100, 0x8000);
     enable(&mut cpu, 0);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 14);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 14);
     assert_eq!(cpu.regs.pc, 0x00FE);
 }
 

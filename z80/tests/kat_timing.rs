@@ -156,7 +156,7 @@ fn push_writes_high_byte_at_t6_and_low_byte_at_t9() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.regs.b = 0x12;
     cpu.regs.c = 0x34;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 11);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 11);
     assert_eq!(
         bus.log,
         [
@@ -174,7 +174,7 @@ fn pop_reads_at_t5_and_t8() {
     let mut bus = RecBus::with(0x0100, &[0xD1]);
     bus.load(0x7FFE, &[0xCD, 0xAB]);
     let mut cpu = cpu_at(0x0100, 0x7FFE);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 10);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 10);
     assert_eq!(
         bus.log,
         [
@@ -191,7 +191,7 @@ fn pop_reads_at_t5_and_t8() {
 fn call_bus_cycles() {
     let mut bus = RecBus::with(0x0100, &[0xCD, 0x34, 0x12]);
     let mut cpu = cpu_at(0x0100, 0x8000);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 17);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 17);
     assert_eq!(
         bus.log,
         [
@@ -211,7 +211,7 @@ fn ret_bus_cycles() {
     let mut bus = RecBus::with(0x0100, &[0xC9]);
     bus.load(0x7FFE, &[0x34, 0x12]);
     let mut cpu = cpu_at(0x0100, 0x7FFE);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 10);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 10);
     assert_eq!(
         bus.log,
         [
@@ -232,7 +232,7 @@ fn ex_sp_hl_bus_cycles() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.regs.h = 0x12;
     cpu.regs.l = 0x34;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 19);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 19);
     assert_eq!(
         bus.log,
         [
@@ -252,7 +252,7 @@ fn ld_indexed_immediate_bus_cycles() {
     let mut bus = RecBus::with(0x0100, &[0xDD, 0x36, 0x05, 0xAA]);
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.regs.ix = 0x2000;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 19);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 19);
     assert_eq!(
         bus.log,
         [
@@ -272,7 +272,7 @@ fn out_n_a_bus_cycles() {
     let mut bus = RecBus::with(0x0100, &[0xD3, 0x7F]);
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.regs.a = 0x42;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 11);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 11);
     assert_eq!(
         bus.log,
         [
@@ -291,7 +291,7 @@ fn in_a_n_bus_cycles() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.regs.a = 0x12;
     cpu.regs.f = 0xFF;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 11);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 11);
     assert_eq!(
         bus.log,
         [
@@ -312,7 +312,7 @@ fn bus_stamps_follow_the_running_clock() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.t = robo80_z80::Tstates(1000);
     for _ in 0..3 {
-        assert_eq!(kat_support::step(&mut cpu, &mut bus), 4);
+        assert_eq!(cpu.step_out_of_line(&mut bus), 4);
     }
     assert_eq!(cpu.t.0, 1012);
     let t: Vec<_> = bus.log.iter().map(|a| a.t).collect();
@@ -360,7 +360,7 @@ fn a_wait_state_on_writes_lengthens_push_and_moves_the_second_write() {
     let mut cpu = cpu_at(0x0100, 0x8000);
     cpu.regs.b = 0x12;
     cpu.regs.c = 0x34;
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 13);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 13);
     assert_eq!(
         bus.inner.log,
         [
@@ -381,8 +381,8 @@ fn wait_states_on_fetches_delay_everything_after_them() {
         n: 2,
     };
     let mut cpu = cpu_at(0x0100, 0x8000);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 9);
-    assert_eq!(kat_support::step(&mut cpu, &mut bus), 6);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 9);
+    assert_eq!(cpu.step_out_of_line(&mut bus), 6);
     assert_eq!(
         bus.inner.log,
         [

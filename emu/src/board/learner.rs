@@ -433,14 +433,6 @@ impl Bus for LearnerBus<'_> {
     }
 }
 
-/// [`Z80::step`] over the board's bus, as one out-of-line copy for the single-step and probed
-/// paths: every call of `Z80::step` inlines the core's whole decoder (70-100 KB of code, and
-/// build time with it); the hot loop of [`LearningRobot::run_until`] keeps its own.
-#[inline(never)]
-fn step_out_of_line(cpu: &mut Z80, bus: &mut LearnerBus<'_>) -> u32 {
-    cpu.step(bus)
-}
-
 impl LearningRobot {
     /// A robot running `rom` (at most 32 KiB, the rest of the EPROM reads FFh).
     pub fn new(rom: &[u8], cfg: LearnerConfig) -> Result<Self, BoardError> {
@@ -456,9 +448,11 @@ impl LearningRobot {
 
     // The generic entry points above and below only turn the world into a trait object:
     // the bodies (and the core's step over `LearnerBus`) are compiled once, in this crate.
+    // The single-step and probed paths share the core's out-of-line step; the hot loop of
+    // `run_until_in` keeps its own inlined copy.
     fn step_in(&mut self, env: &mut dyn Surroundings) -> u32 {
         let mut bus = LearnerBus::new(&mut self.hw, env);
-        step_out_of_line(&mut self.cpu, &mut bus)
+        self.cpu.step_out_of_line(&mut bus)
     }
 
     /// Runs until the CPU clock reaches `until`; the last instruction may end past it. A CPU in
@@ -585,7 +579,7 @@ impl LearningRobot {
             }
             if self.cpu.t < until {
                 let mut bus = LearnerBus::new(&mut self.hw, &mut *env);
-                step_out_of_line(&mut self.cpu, &mut bus);
+                self.cpu.step_out_of_line(&mut bus);
             }
             let mut cycles =
                 self.hw.trace.take().unwrap_or_else(|| BusTrace::new(TraceFilter::All, 0));

@@ -237,6 +237,15 @@ impl Z80 {
         (self.t - start).0 as u32
     }
 
+    /// [`Z80::step`], not inlined. Every call site of `step` (or `run_until`) gets the whole
+    /// decoder inlined, 45-100 KB of machine code and seconds of release build each; code that
+    /// steps the core from several places off its hot loop (single-stepping, probes, tests)
+    /// calls this instead and shares one copy per bus type.
+    #[inline(never)]
+    pub fn step_out_of_line<B: Bus>(&mut self, bus: &mut B) -> u32 {
+        self.step(bus)
+    }
+
     /// Runs until the clock reaches `until` (the last instruction may end past it);
     /// [`Z80::last_step`] tells what the last of its steps did.
     #[inline(always)]

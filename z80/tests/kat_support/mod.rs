@@ -155,14 +155,6 @@ impl Bus for RecBus {
     }
 }
 
-/// One step of the core ([`Z80::step`]). Out of line, one copy per bus type: the core's step
-/// is inlined with its whole decoder into each caller, and the thirty-odd test functions
-/// calling it directly each got a copy of the core (a minute of build per test binary).
-#[inline(never)]
-pub fn step<B: Bus>(cpu: &mut Z80, bus: &mut B) -> u32 {
-    cpu.step(bus)
-}
-
 /// A core at PC = `pc`, SP = `sp`, A = F = 0 (power-on leaves AF = FFFFh; the expected
 /// flags in the tests are worked out from F = 0), everything else as after `Z80::new()`.
 pub fn cpu_at(pc: u16, sp: u16) -> Z80 {
@@ -179,7 +171,7 @@ pub fn run_to(cpu: &mut Z80, bus: &mut RecBus, pc: u16, max_steps: usize) -> Vec
     let mut steps = Vec::new();
     while cpu.regs.pc != pc {
         assert!(steps.len() < max_steps, "PC {:04X}h not reached in {max_steps} steps", pc);
-        steps.push(step(cpu, bus));
+        steps.push(cpu.step_out_of_line(bus));
     }
     steps
 }
@@ -190,7 +182,7 @@ pub fn run_to_halt(cpu: &mut Z80, bus: &mut RecBus, max_steps: usize) -> u64 {
     let mut n = 0;
     while !cpu.regs.halted {
         assert!(n < max_steps, "no HALT within {max_steps} steps (PC {:04X}h)", cpu.regs.pc);
-        step(cpu, bus);
+        cpu.step_out_of_line(bus);
         n += 1;
     }
     cpu.t.0 - start
