@@ -21,7 +21,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../fuzz"
 
-all=(assemble disasm_roundtrip scenario snapshot rom_image symbols cpm dwarf_table)
+all=(assemble disasm_roundtrip scenario snapshot rom_image symbols cpm dwarf_table core)
 targets=("${@:-${all[@]}}")
 host="$(rustc -vV | sed -n 's/^host: //p')"
 

@@ -8,9 +8,10 @@
 //! - `veer, heard on the other side`: the nearest echo was on the side away from the obstacle;
 //! - `veer, obstacle side heard`: it was on the obstacle's side.
 //!
-//! `cargo run --release -p robo80-emu --example dwarf_contacts -- SCENARIO [--detail N]`
+//! `cargo run --release -p robo80-emu --example dwarf_contacts -- SCENARIO [--detail N] [--walls]`
 //! prints the counts, how many contacts had the obstacle more than 40 degrees off the heading,
-//! and with `--detail N` the last eight look-ups before each of the first N contacts. It gave
+//! and with `--detail N` the last eight look-ups before each of the first N contacts; with
+//! `--walls` also every wall contact of robot 0 with the last eight look-ups before it. It gave
 //! the figures of docs/hardware.md, "What the pairs do not see among poles" (the avoid set-up
 //! of `emu/tests/dwarf_modes.rs`, seeds 11-18).
 use robo80_emu::scenario::Scenario;
@@ -47,6 +48,7 @@ fn main() {
         Some("--detail") => args.get(3).and_then(|n| n.parse().ok()).unwrap_or(10),
         _ => 0,
     };
+    let walls = args.iter().any(|a| a == "--walls");
     let sc = match Scenario::from_file(std::path::Path::new(path)) {
         Ok(sc) => sc,
         Err(e) => {
@@ -96,6 +98,9 @@ fn main() {
             std::process::exit(1);
         }
         for e in &sim.events[seen_events..] {
+            if walls && e.robot == 0 && e.what.starts_with("collision wall") {
+                print_wall_contact(e, &lookups);
+            }
             let Some(rest) = e.what.strip_prefix("collision obstacle") else { continue };
             let k: Option<usize> = rest.split_whitespace().next().and_then(|k| k.parse().ok());
             let (Some((ox, oy, r)), Some(last)) =
@@ -145,4 +150,27 @@ fn main() {
     println!(
         "{path}: {contacts} contacts with cylinders; {classes:?}; the obstacle more than 40 degrees off the heading (from the axle's centre) at the last look-up: {wide}"
     );
+}
+
+/// A wall contact of robot 0: where it touched, in the robot's frame at each of the last eight
+/// look-ups, and what each latched.
+fn print_wall_contact(e: &robo80_emu::sim::Event, lookups: &[Lookup]) {
+    println!("{:.3} s: {}", e.t.0 as f64 / robo80_emu::time::CPU_CLOCK_HZ as f64, e.what);
+    let at = |key: &str| {
+        let mut w = e.what.split_whitespace();
+        w.by_ref().find(|t| *t == key);
+        w.next().and_then(|v| v.parse::<f64>().ok())
+    };
+    let (Some(x), Some(y)) = (at("x_mm"), at("y_mm")) else { return };
+    for l in &lookups[lookups.len().saturating_sub(8)..] {
+        let (bx, by) = l.body(x, y);
+        println!(
+            "  {:.3} s: contact point at body ({bx:6.1}, {by:6.1}) mm, {:6.1} deg off the heading; latched {}{} -> {:02X}",
+            l.t_s,
+            by.atan2(bx).to_degrees(),
+            if l.address & 8 != 0 { "R" } else { "L" },
+            l.address & 7,
+            l.data
+        );
+    }
 }

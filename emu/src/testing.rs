@@ -161,6 +161,20 @@ pub fn cells_visited(
     seen as f64 / cells.max(1) as f64
 }
 
+/// The three 80 mm poles (centres, mm) of the avoid set-up in the paper's ellipse
+/// (`emu/tests/dwarf_modes.rs`, `emu/scenarios/dwarfs-avoid-poles.toml`).
+pub const AVOID_POLES: [(f64, f64); 3] = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
+
+/// The share of the avoid set-up's 100 mm cells that `track` (positions, mm) passed through:
+/// cells whose centres lie inside the paper's ellipse (0.9 x 0.65 m semi-axes) shrunk by
+/// 100 mm and more than 140 mm from a pole's centre, where the robot's centre can be.
+pub fn avoid_coverage(track: &[(f64, f64)]) -> f64 {
+    cells_visited(track, 100.0, (-900.0, 900.0, -700.0, 700.0), |cx, cy| {
+        let inside = (cx / 800.0).powi(2) + (cy / 550.0).powi(2) <= 1.0;
+        inside && AVOID_POLES.iter().all(|(px, py)| (cx - px).hypot(cy - py) >= 140.0)
+    })
+}
+
 /// Revolutions `track` (positions, mm) went round the origin, positive anticlockwise: the
 /// bearing's change from point to point, each taken the short way round (so samples must be
 /// less than half a turn apart as seen from the origin).

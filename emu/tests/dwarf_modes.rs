@@ -4,7 +4,7 @@
 use robo80_emu::scenario::Scenario;
 use robo80_emu::sim::{Sim, SimOptions};
 use robo80_emu::testing::{
-    cells_visited, ellipse_wall_gap_mm, laps_round_origin, run_counting_contact,
+    avoid_coverage, ellipse_wall_gap_mm, laps_round_origin, run_counting_contact, AVOID_POLES,
 };
 use robo80_emu::time::Tstates;
 use robo80_rom::eeprom;
@@ -232,16 +232,6 @@ const FOLLOW_BAR: f64 = 0.5;
 /// a few points above it may be a wanderer sharing the arena.
 const FOLLOW_MARGIN: f64 = 0.2;
 
-/// The share of the arena's 100 mm cells (centres inside the ellipse shrunk by 100 mm, and
-/// more than 140 mm from a pole's centre: where the robot's centre can be) that `track`
-/// passed through.
-fn coverage(track: &[(f64, f64)], poles: &[(f64, f64)]) -> f64 {
-    cells_visited(track, 100.0, (-900.0, 900.0, -700.0, 700.0), |cx, cy| {
-        let inside = (cx / 800.0).powi(2) + (cy / 550.0).powi(2) <= 1.0;
-        inside && poles.iter().all(|(px, py)| (cx - px).hypot(cy - py) >= 140.0)
-    })
-}
-
 /// The avoid bar (issue 8 item 5), fixed before the runs it judges: ten minutes among three
 /// 80 mm poles and a second mode-0 Dwarf, on each of seeds 11-18 (11-13 measured before, 14-18
 /// added unseen), robot 0 must
@@ -251,15 +241,12 @@ fn coverage(track: &[(f64, f64)], poles: &[(f64, f64)]) -> f64 {
 ///   10 contacts are fewer than one in five of those meetings (the rest avoided). Contacts are
 ///   counted as the world counts them, once per contact that the robot's own wheels carried
 ///   it into (docs/hardware.md, "Robots pushing robots");
-/// - visit most of the arena: at least half of the reachable 100 mm cells ([`coverage`]);
+/// - visit most of the arena: at least half of the reachable 100 mm cells ([`avoid_coverage`]);
 /// - (added 2026-12-22, after the runs below, making the bar stricter, never looser) not slide
 ///   along things: in contact at most 3 % of the time, as labs 3 and 6 ask. Counting contacts
 ///   begun misses a robot that meets the wall at a grazing angle and scrapes along it: such a
 ///   wall is silent to the pairs (a mirror at 40 kHz), so the table keeps driving full ahead.
 const AVOID_SEEDS: std::ops::RangeInclusive<u64> = 11..=18;
-
-/// The avoid test's three 80 mm poles (centres, mm).
-const AVOID_POLES: [(f64, f64); 3] = [(-450.0, 150.0), (350.0, 250.0), (100.0, -300.0)];
 
 /// The avoid test's set-up on `seed`: two mode-0 Dwarfs among [`AVOID_POLES`], 600 s.
 fn avoid_setup(seed: u64) -> String {
@@ -371,14 +358,13 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
     // pairs do not cover (more than 40 degrees off the nose in 119 of all 210); 63 spins
     // below 150 mm, the front corners sweeping 122 mm round the axle; 53 with nothing heard;
     // 4 with the pole heard.
-    let poles = AVOID_POLES;
     let runs = per_seed(AVOID_SEEDS, |seed| {
         let (sim, touching) = run_touching(&avoid_setup(seed), 600);
         let s = sim.summary();
         let r = &s.robots[0];
         let m = r.distance_mm / 1000.0;
         let per_100_m = r.collisions as f64 / (m / 100.0).max(1e-9);
-        let cov = coverage(&track(&sim, 0), &poles);
+        let cov = avoid_coverage(&track(&sim, 0));
         let hits = |what: &str| {
             sim.events
                 .iter()

@@ -1,17 +1,22 @@
 //! The core runs any byte sequence, in any interrupt mode, with interrupts and NMIs arriving
-//! at any time, without panicking (CI also runs this in a debug build, where arithmetic
-//! overflow would panic), and its clock always moves forward.
+//! at any time, without panicking, and its clock always moves forward. The same property with
+//! arithmetic overflow checked is the `core` fuzz target's (`fuzz/fuzz_targets/core.rs`, built
+//! with overflow checks and debug assertions, run by CI).
 
 use proptest::prelude::*;
 use robo80_z80::{Bus, Tstates, Z80};
 
 /// Random memory; /INT asserted on a seeded pattern; NMI edges now and then; any byte on the
-/// data bus at acknowledge; every port reads a random byte.
+/// data bus at acknowledge; every port reads a random byte; up to `max_wait` wait states.
+///
+/// Both tests use this one bus and step through `step_out_of_line`: each bus type and each
+/// inlined `step` is a whole copy of the core, and CI builds this test unoptimised.
 struct ChaosBus {
     mem: Vec<u8>,
     x: u64,
     int_density: u8,
     nmi_density: u8,
+    max_wait: u8,
 }
 
 impl ChaosBus {
@@ -38,7 +43,7 @@ impl Bus for ChaosBus {
         self.next()
     }
     fn wait_states(&mut self, _c: robo80_z80::Cycle, _a: u16, _t: Tstates) -> u32 {
-        (self.next() % 3) as u32
+        (self.next() % (self.max_wait + 1)) as u32
     }
     fn int_line(&mut self, _t: Tstates) -> bool {
         self.next() < self.int_density
@@ -61,7 +66,8 @@ proptest! {
         sp in any::<u16>(),
         iff in any::<bool>(),
     ) {
-        let mut bus = ChaosBus { mem: vec![0; 0x10000], x: seed, int_density, nmi_density };
+        let mut bus =
+            ChaosBus { mem: vec![0; 0x10000], x: seed, int_density, nmi_density, max_wait: 2 };
         for k in 0..0x10000 {
             bus.mem[k] = bus.next();
         }
@@ -73,7 +79,7 @@ proptest! {
         cpu.regs.iff2 = iff;
         for _ in 0..20_000 {
             let before = cpu.t;
-            let took = cpu.step(&mut bus);
+            let took = cpu.step_out_of_line(&mut bus);
             prop_assert!(took >= 4, "every step takes at least one M1 cycle");
             prop_assert_eq!(cpu.t, before + took as u64);
         }
@@ -82,16 +88,12 @@ proptest! {
 
 #[test]
 fn a_rom_of_nothing_but_prefixes_returns_from_every_step() {
-    // 64 KiB of DD: each step takes one prefix (4 T) and returns; the host never hangs.
-    struct Prefixes;
-    impl Bus for Prefixes {
-        fn read(&mut self, _a: u16, _t: Tstates) -> u8 {
-            0xDD
-        }
-        fn write(&mut self, _a: u16, _v: u8, _t: Tstates) {}
-    }
+    // 64 KiB of DD, no interrupts, no wait states: each step takes one prefix (4 T) and
+    // returns; the host never hangs.
+    let mut bus =
+        ChaosBus { mem: vec![0xDD; 0x10000], x: 1, int_density: 0, nmi_density: 0, max_wait: 0 };
     let mut cpu = Z80::new();
-    let took: Vec<u32> = (0..100).map(|_| cpu.step(&mut Prefixes)).collect();
+    let took: Vec<u32> = (0..100).map(|_| cpu.step_out_of_line(&mut bus)).collect();
     // The first step fetches DD and the next DD (8 T); every later one a single prefix.
     assert_eq!(took[0], 8);
     assert!(took[1..].iter().all(|&t| t == 4));
