@@ -19,10 +19,11 @@ fn the_table_is_read_forty_times_a_second_at_the_latch_tstate() {
     assert_eq!(dwarf.latches.len(), 40);
     assert_eq!(dwarf.latches[0].t, Tstates(24_320));
     assert_eq!(dwarf.latches[39].t, Tstates(39 * 200_000 + 24_320));
-    // Nothing in range, mode 0: address 0000 0 111 = 07h, data F7 F7 = FFh.
-    assert!(dwarf.latches.iter().all(|l| l.address == 0x07 && l.data == 0xFF));
+    // Nothing in range, mode 0: address 0000 0 111 = 07h, data F7 F6 = 1111 1110 = FEh
+    // (ahead, bearing gently right).
+    assert!(dwarf.latches.iter().all(|l| l.address == 0x07 && l.data == 0xFE));
     let (l, r) = dwarf.wheel_speeds_mm_s();
-    assert!(l > 800.0 && r > 800.0, "full ahead: {l} {r} mm/s");
+    assert!(l > 800.0 && r > 700.0 && r < l, "ahead, bearing right: {l} {r} mm/s");
 }
 
 #[test]

@@ -216,20 +216,25 @@ fn mode_13_search_finds_a_wall_and_holds_off_it() {
 }
 
 #[test]
-fn mode_6_cautious_is_mode_0_at_half_speed() {
-    // F4 cruising against mode 0's F7: at most 4/7 of mode 0's mean speed (and moving).
+fn mode_6_cautious_is_mode_9_at_half_speed() {
+    // F4 cruising against mode 9's F7: at most 4/7 of mode 9's mean speed (and moving). (Mode
+    // 0 was the full-ahead avoider these two compared with until 2026-12-25; it now bears
+    // right and slows near things, paper.dwarf.)
     let speed = |mode| {
         mean_speed_mm_s(&log(&run(&format!("{ELLIPSE}{}", dwarf(mode, 0.0, 0.0, 30.0)), 120).0))
     };
-    let (cautious, avoid) = (speed(6), speed(0));
-    println!("cautious {cautious:.0} mm/s, avoid {avoid:.0} mm/s");
-    assert!(cautious <= avoid * 4.0 / 7.0 + 20.0, "cautious {cautious} against avoid {avoid}");
+    let (cautious, avoid) = (speed(6), speed(9));
+    println!("cautious {cautious:.0} mm/s, avoid-right {avoid:.0} mm/s");
+    assert!(
+        cautious <= avoid * 4.0 / 7.0 + 20.0,
+        "cautious {cautious} against avoid-right {avoid}"
+    );
     assert!(cautious > 100.0, "cautious crawls at {cautious}");
 }
 
 #[test]
-fn mode_14_turns_earlier_than_mode_0() {
-    // Straight at the wall from the ellipse's centre: mode 0 first veers at 220-289 mm
+fn mode_14_turns_earlier_than_mode_9() {
+    // Straight at the wall from the ellipse's centre: mode 9 first veers at 220-289 mm
     // (code 3), mode 14 at 290-429 (codes 4-5, "veer from 360 mm"): mode 14's first turn
     // begins farther from the wall: read at 290 mm or more, less what it drives (about 1 m/s)
     // before its heading has turned 3 degrees, so at least 250 mm from the nose.
@@ -239,9 +244,9 @@ fn mode_14_turns_earlier_than_mode_0() {
         // The nose's distance from the wall straight ahead (y = 650 mm on the minor axis).
         650.0 - (turned.2 + 100.0 * turned.3.to_radians().sin())
     };
-    let (fast, avoid) = (first_turn_gap(14), first_turn_gap(0));
-    println!("first turn with the nose {fast:.0} mm (avoid-fast) and {avoid:.0} mm (avoid) from the wall");
-    assert!(fast > avoid, "avoid-fast turned at {fast} mm, avoid at {avoid} mm");
+    let (fast, avoid) = (first_turn_gap(14), first_turn_gap(9));
+    println!("first turn with the nose {fast:.0} mm (avoid-fast) and {avoid:.0} mm (avoid-right) from the wall");
+    assert!(fast > avoid, "avoid-fast turned at {fast} mm, avoid-right at {avoid} mm");
     assert!(fast >= 250.0, "avoid-fast turned only {fast} mm from the wall");
 }
 

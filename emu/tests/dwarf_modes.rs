@@ -194,7 +194,13 @@ fn follow_runs(leader_mode: u8) -> (f64, f64) {
 
 #[test]
 fn follow_mode_keeps_within_following_range_of_a_moving_dwarf() {
-    // Leader: mode 0 (avoid), full speed, wandering the ellipse.
+    // Leader: mode 0 (avoid), wandering the ellipse.
+    //
+    // With the avoid table of 2026-12-25 as the leader (it no longer slides round the wall):
+    // seeds 11-18 34.2/41.7/78.1/44.3/78.2/73.0/76.0/62.7 %, pooled 61.0 % against 34.6 % by
+    // chance; followers 329-393 m, leaders 388-424 m: the bar is met pooled, by 6 points
+    // over the margin, where the leader that scraped round the wall gave 79.0 % (below): a
+    // convoy along the wall was the easy case. What follows is about that first leader.
     //
     // Seeds (decided 2026-12-22 before these runs were made): each seed draws both Dwarfs'
     // clocks (phase and crystal), which decide how often the follower hears the leader's
@@ -283,81 +289,51 @@ const AVOID_MAX_CONTACTS_PER_100_M: f64 = 10.0;
 const AVOID_MIN_COVERAGE: f64 = 0.5;
 const AVOID_MAX_TIME_IN_CONTACT: f64 = 0.03;
 
-/// What mode 0 reaches on every seed today: the test holds these floors (a regression guard,
-/// just below the worst seed) and prints the bar's verdict seed by seed. Since each Dwarf has
-/// its own clock (power-on phase and crystal error, docs/hardware.md) the two Dwarfs no
-/// longer orbit each other: with equal grip every seed drives 433-570 m and visits 63-95 % of
-/// the cells; on contacts begun alone the bar would be met on seeds 12, 15, 16 and 18 and
-/// missed on the other four (19.4 to 37.4 per 100 m), most of them with the poles and the
-/// other Dwarf; but the four that meet it are in contact 88.8-97.3 % of the time (sliding
-/// along the wall), the others 21.2-62.2 %: the bar is met on no seed. See the test.
-const FLOOR_MIN_M: f64 = 350.0;
-const FLOOR_MAX_CONTACTS_PER_100_M: f64 = 40.0;
-const FLOOR_MIN_COVERAGE: f64 = 0.5;
-
 #[test]
 fn avoid_mode_among_three_poles_and_a_second_dwarf() {
-    // Measured (release), robot 0: m, contacts, % of cells, seeds 11-18.
-    //   each body with a velocity of its own, kinetic tyre friction 0.8 of static (equal
-    //     grip): 452/118/93, 566/11/63, 510/99/93, 501/120/95, 570/21/75, 555/18/81,
-    //     433/162/94, 535/11/87; per 100 m 26.1/1.9/19.4/23.9/3.7/3.2/37.4/2.1: the bar is
-    //     met on seeds 12, 15, 16, 18 (wall/pole/other Dwarf: 11: 1/76/41, 13: 41/28/30,
-    //     14: 40/37/43, 17: 20/51/91). In contact 30.5/97.3/62.2/55.5/95.0/91.5/21.2/88.8 %
-    //     of the time: the seeds with few contacts begun slide along the wall nearly all
-    //     the time, so with the time-in-contact limit the bar is met on none. The figures
-    //     below are before equal grip.
+    // Measured (release), robot 0, seeds 11-18, the table of 2026-12-25 (ahead bearing gently
+    // right when nothing is near, slow and straight at 150-289 mm, turn right on the spot
+    // below 150; designed on seeds 1-8, then judged here once): m, contacts (wall/pole/other
+    // Dwarf), % of cells, % of the time in contact:
+    //   309 (2/3/11) 84 0.6, 327 (0/5/24) 83 0.7, 338 (0/0/23) 83 0.7, 356 (0/0/19) 79 0.6,
+    //   334 (2/0/11) 77 0.4, 343 (1/1/13) 80 0.3, 340 (0/0/5) 69 0.1, 318 (0/0/5) 80 0.1;
+    //   per 100 m 5.2/8.9/6.8/5.3/3.9/4.4/1.5/1.6: the bar is met on every seed. Most
+    //   contacts left are with the other Dwarf (a moving body the same reflex steers
+    //   round). The distance is the nearest to its bar (309 m against 300): slowing to F4
+    //   whenever something is at 150-289 mm costs speed in a 1.8 m arena where something
+    //   often is.
+    // The first table (straight on at full speed when nothing is near, veer away at 150-289
+    // mm, the same turn below 150), kept here for the record: with equal grip 452/118/93,
+    // 566/11/63, 510/99/93, 501/120/95, 570/21/75, 555/18/81, 433/162/94, 535/11/87 (m,
+    // contacts, % of cells), per 100 m 26.1/1.9/19.4/23.9/3.7/3.2/37.4/2.1, in contact
+    // 30.5/97.3/62.2/55.5/95.0/91.5/21.2/88.8 % of the time: met on no seed. The seeds with
+    // few contacts begun slid along the wall nearly all the time: the turn on the spot ends
+    // heading into the wall at the angle where it goes silent, and full ahead meets it again
+    // at a grazing angle (paper.dwarf, mode 0). Before that, on the way to today's world
+    // (each line one change of the model, the first table):
     //   near robots hearing each other within a quantum (1e68de5) on the clocks: seed 11
-    //     448/87/93 (19.4 per 100 m; 4 wall, 53 pole, 30 other Dwarf), the others as below;
-    //     contacts (wall/pole/other Dwarf): 12: 10/1/0, 13: 32/24/18, 14: 12/25/19,
-    //     15: 13/5/6, 16: 1/0/1, 17: 26/31/41, 18: 3/45/31.
+    //     448/87/93 (19.4 per 100 m; 4 wall, 53 pole, 30 other Dwarf);
     //   each Dwarf on its own clock (phase uniform over a cycle, crystal within +/-30 ppm):
     //     394/139/95, 566/11/63, 504/74/93, 527/56/92, 566/24/80, 567/2/55, 472/98/93,
-    //     476/79/92; per 100 m 35.2/1.9/14.7/10.6/4.2/0.4/20.8/16.6: the bar is met on
-    //     seeds 12, 15, 16; the test prints what robot 0 touched (wall, pole, other Dwarf).
+    //     476/79/92;
     //   in lockstep (every Dwarf pinging at c x 25 ms from T = 0, before the clock model):
-    //     221/10/61, 221/2/49, 561/93/74, 220/3/48, 217/1/42, 558/156/41, 210/1/20, 555/67/56
-    //     (4.5/0.9/16.6/1.4/0.5/28.0/0.5/12.1 per 100 m); what follows is about lockstep.
-    //   robots as walls to each other (before 9349cf1):
-    //     566/105/74, 197/13/70, 189/10/76, 192/9/70, 183/10/66, 551/141/65, 174/1/31, 559/70/60
-    //   robots pushing robots (9349cf1, before the cross-talk of f4941b4):
-    //     566/105/74, 229/13/70, 230/17/89, 224/9/70, 219/10/61, 551/141/65, 211/1/29, 559/70/60
-    // The bar is not met. Among the poles alone (no second Dwarf, 300 s, seeds 12 and 17)
-    // mode 0 keeps moving: 270-276 m, 4-5 contacts, 71-75 % of cells. The second Dwarf is what
-    // catches it: both ping in lockstep, so each hears the other's pulse as a phantom at half
-    // their separation (world/crosstalk.rs), nearer than any wall or pole, and the nibble
-    // (nearest side and range only) points at the phantom. The seeds near 200 m lose most of
-    // their ten minutes to the two circling each other 170-200 mm apart (seed 17: one orbit
-    // about every 30 s); the seeds near 560 m keep moving but rub along a wall they no longer
-    // hear, each return a new contact (two Dwarfs and no poles, seed 17: 140 wall contacts in
-    // 300 s). Seven other mode-0 tables tried against it, none better (600 s, seeds 11-16, or
-    // 300 s, seeds 12 and 17): R3 R7 below 80 mm (216-226 m in 600 s, 1-7 contacts),
-    // R5 R5 below 150 mm (20-107 m in 300 s), a slower spin F3 R3 (57-67 m),
-    // turning away from the side (6 m, hundreds of wall contacts), turning only below 80 mm
-    // with veers from 80 mm (251-270 m, 161-406 contacts), a hard veer F7 R1 at 80-149 mm
-    // (250-274 m, 119-367 contacts), harder and earlier veers F7 F1 at 150-359 mm (77-166 m,
-    // 65-109 contacts). A pure reflex on these 4 bits cannot tell a phantom from an object;
-    // mode 0 is unchanged.
-    //   Tried again on the clocks before equal grip (2026-12-22, seeds 1-8, not the test's,
-    // same set-up; bar met on how many seeds, pooled contacts per 100 m): mode 0 as it is
-    // 5 of 8, 11.5; a
-    // faster spin F7 R7 below 150 mm 0, 35.6 (the spinning nose sweeps into the poles); a
-    // slower cruise F6 F6 (veers F6 F3) 3, 9.3; backing away R3 R7 below 80 mm 1, 16.3.
-    // The other tables of the file in this set-up: mode 9 (always right) 2, 0.4, keeping to
-    // about a fifth of the cells (it settles into one loop); mode 14 0, 447; mode 6 0 (30 m).
-    //   And with equal grip (same seeds 1-8): mode 0 as it is 5 of 8, 8.0; turning away from
-    // the near side below 150 mm (L F5 R5, R R5 F5) 2, 3.5: a third of the contacts (a right
-    // spin swings the nose into an object near on the right), but it settles into loops
-    // through 32-58 % of the cells; the same with R5 R5 below 80 mm 2, 14.6; turning away
-    // from the side only below 80 mm 2, 48.6 (it dithers against the wall: 743 wall contacts
-    // on seed 6); lab 6's drift to the right when nothing is within 430 mm (any 6-7 F7 F5,
-    // which stops mode 0 sliding along the empty ellipse's wall) 0, 49.0: almost no wall
-    // contacts, but it curves into the poles (91-140 a seed).
-    //   Why the poles are hit (seeds 11-18, each of the 210 pole contacts against robot 0's
-    // last latch before it; docs/hardware.md, "What the pairs do not see among poles"): 90
-    // veers away from something heard on the other side, turning the nose into a pole the
-    // pairs do not cover (more than 40 degrees off the nose in 119 of all 210); 63 spins
-    // below 150 mm, the front corners sweeping 122 mm round the axle; 53 with nothing heard;
-    // 4 with the pole heard.
+    //     221/10/61, 221/2/49, 561/93/74, 220/3/48, 217/1/42, 558/156/41, 210/1/20, 555/67/56:
+    //     the two Dwarfs heard each other's pulses as phantoms at half their separation and
+    //     circled each other.
+    // Tables tried on the way to today's (seeds 1-8 unless said; `dwarf_avoid` example): on
+    // the first table's lines, R3 R7 below 80 mm, R5 R5 below 150 mm, a slower spin F3 R3,
+    // turning away from the side, turning only below 80 mm with veers from 80 mm, a hard
+    // veer F7 R1, harder and earlier veers F7 F1, a faster spin F7 R7, a slower cruise F6 F6,
+    // lab 6's drift right when nothing is within 430 mm (almost no wall contacts, 91-140
+    // pole contacts a seed); then (2026-12-25, 300 s) a right drift only when nothing is
+    // heard, with veers (F7 F6: 33-60 contacts per 100 m, nearly all poles and the other
+    // Dwarf; F7 F5 the same), slowing instead of veering (F4 F4 at 150-289: bar met on 6 of
+    // 8 seeds; at 150-219 only 5; F3 F3 1, too slow and looping; F5 F5 5), turning away from
+    // the nearer side below 150 (0: it dithers), spins F6 R6 or F4 R4 (4 and 1), and the
+    // drift also at 290 mm and beyond (today's: 7 of 8, then 7 of 8 in 600 s; the tighter
+    // F7 F5 there 2 of 8, more pole contacts). The one seed of 1-8 it misses in 600 s
+    // (seed 8: 19 wall contacts, in contact 4.4 %) is a corner between the pole at
+    // (350, 250) and the wall, where the wall curves in faster than the drift.
     let runs = per_seed(AVOID_SEEDS, |seed| {
         let (sim, touching) = run_touching(&avoid_setup(seed), 600);
         let s = sim.summary();
@@ -388,16 +364,14 @@ fn avoid_mode_among_three_poles_and_a_second_dwarf() {
             s.robots[1].distance_mm / 1000.0,
             s.robots[1].collisions
         );
-        let below =
-            m < FLOOR_MIN_M || per_100_m > FLOOR_MAX_CONTACTS_PER_100_M || cov < FLOOR_MIN_COVERAGE;
-        (report, below)
+        (report, bar)
     });
-    let mut below_floor = Vec::new();
-    for (seed, (report, below)) in runs {
+    let mut missed = Vec::new();
+    for (seed, (report, bar)) in runs {
         println!("{report}");
-        if below {
-            below_floor.push(seed);
+        if !bar {
+            missed.push(seed);
         }
     }
-    assert!(below_floor.is_empty(), "seeds below the floor: {below_floor:?}");
+    assert!(missed.is_empty(), "the avoid bar is missed on seeds {missed:?}");
 }
