@@ -1,12 +1,12 @@
-//! World physics costs: one echo profile, one bistatic trace, one kinematics step, one IR
-//! link, one loss step.
+//! World physics costs: one echo profile, one bistatic trace (and two pairs hearing two pings
+//! alone or sharing their rays), one kinematics step, one IR link, one loss step.
 //! Run: `cargo bench -p robo80-emu --bench world`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use rand_core::SeedableRng;
 use rand_pcg::Pcg64;
 use robo80_emu::scenario::Scenario;
-use robo80_emu::world::crosstalk::{add_heard, Listener, Ping};
+use robo80_emu::world::crosstalk::{add_heard, add_heard_sharing, FanMemo, Listener, Ping};
 use robo80_emu::world::{GilbertElliott, IrParams, SonarParams, Transducer, WheelSpeeds};
 use robo80_peripherals::sonar::SonarSet;
 
@@ -49,6 +49,64 @@ fn world(c: &mut Criterion) {
         b.iter(|| {
             out.clear();
             add_heard(&w, None, [&ping], black_box(&listener), &params, &mut out);
+            black_box(out.len())
+        })
+    });
+    // A Dwarf's two pairs hearing the other Dwarf's two pings in one quantum (the avoid
+    // set-up): each pair tracing them alone, against both sharing one memo (each ping's rays
+    // cast once); side by side, so the ratio is the saving.
+    let avoid = Scenario::parse(
+        include_str!("../scenarios/dwarfs-avoid-poles.toml"),
+        "dwarfs-avoid-poles.toml",
+    )
+    .expect("the avoid scenario");
+    let mut dw = avoid.world();
+    dw.robots[1].pose = robo80_emu::world::Pose::new(300.0, 100.0, 3.0);
+    let pairs = Transducer::dwarf();
+    let at = |r: usize, t: &Transducer| {
+        let pose = dw.robots[r].pose;
+        (pose.to_world(t.position_mm), pose.heading_rad + t.angle_rad)
+    };
+    let sets = [SonarSet::FrontLeft, SonarSet::FrontRight];
+    let pings: Vec<Ping> = pairs
+        .iter()
+        .zip(sets)
+        .map(|(t, set)| {
+            let (origin, axis_rad) = at(1, t);
+            Ping { robot: 1, set, t0: 1_000, origin, axis_rad, beam_width_deg: t.beam_width_deg }
+        })
+        .collect();
+    let listeners: Vec<Listener> = pairs
+        .iter()
+        .zip(sets)
+        .map(|(t, set)| {
+            let (origin, axis_rad) = at(0, t);
+            Listener {
+                robot: 0,
+                set,
+                origin,
+                axis_rad,
+                beam_width_deg: t.beam_width_deg,
+                t_listen: 0,
+            }
+        })
+        .collect();
+    c.bench_function("add_heard: two pairs hear two pings, each alone (avoid set-up)", |b| {
+        b.iter(|| {
+            for l in &listeners {
+                out.clear();
+                add_heard(&dw, None, &pings, black_box(l), &params, &mut out);
+            }
+            black_box(out.len())
+        })
+    });
+    c.bench_function("add_heard: two pairs hear two pings, sharing one memo (avoid set-up)", |b| {
+        b.iter(|| {
+            let mut memo = FanMemo::default();
+            for l in &listeners {
+                out.clear();
+                add_heard_sharing(&mut memo, &dw, None, &pings, black_box(l), &params, &mut out);
+            }
             black_box(out.len())
         })
     });

@@ -1354,6 +1354,9 @@ struct WorldView<'a> {
     /// This robot's pings in this quantum.
     sent: Vec<Ping>,
     scratch: Vec<world::Echo>,
+    /// The rays of the pings heard so far in this quantum, shared by this robot's sets (the
+    /// world stands still while the view lives).
+    fans: crosstalk::FanMemo,
 }
 
 impl<'a> WorldView<'a> {
@@ -1379,6 +1382,7 @@ impl<'a> WorldView<'a> {
             quantum,
             sent: Vec::new(),
             scratch: Vec::new(),
+            fans: crosstalk::FanMemo::default(),
         }
     }
 }
@@ -1392,26 +1396,28 @@ impl Surroundings for WorldView<'_> {
         self.world.echo_profile_in(self.body, tr, self.params, self.grid, &mut self.scratch);
         let listener = listener_at(self.world, self.body, set, tr, t.0);
         let (world, grid, params) = (self.world, self.grid, self.params);
+        let (fans, out) = (&mut self.fans, &mut self.scratch);
         match self.heard.index {
             Some(index) => {
                 let mut near = Vec::new();
                 index.candidates(&listener, params, &mut near);
                 let pings = near.iter().map(|&k| &self.heard.pings[k]);
-                crosstalk::add_heard(world, grid, pings, &listener, params, &mut self.scratch);
+                crosstalk::add_heard_sharing(fans, world, grid, pings, &listener, params, out);
             }
-            None => crosstalk::add_heard(
+            None => crosstalk::add_heard_sharing(
+                fans,
                 world,
                 grid,
                 self.heard.pings,
                 &listener,
                 params,
-                &mut self.scratch,
+                out,
             ),
         }
         // Near robots' pings of the quantum under way, as its run knows them.
-        crosstalk::add_heard(world, grid, self.quantum, &listener, params, &mut self.scratch);
+        crosstalk::add_heard_sharing(fans, world, grid, self.quantum, &listener, params, out);
         // This robot's own pings of the quantum under way are known already.
-        crosstalk::add_heard(world, grid, &self.sent, &listener, params, &mut self.scratch);
+        crosstalk::add_heard_sharing(fans, world, grid, &self.sent, &listener, params, out);
         to_profile(&self.scratch)
     }
 

@@ -440,3 +440,95 @@ fn sealed_apart_only_where_the_full_bistatic_trace_hears_nothing() {
     assert_eq!(sealed, 300, "sealed cases");
     assert!(open_heard > 20, "same-arena cases that heard something: {open_heard}");
 }
+
+/// Several listeners sharing one `FanMemo` (each ping's rays cast once, as a Dwarf's two
+/// pairs share them in one quantum) hear exactly what each hears with a memo of its own: two
+/// Dwarfs at random poses among the avoid set-up's poles, each pair listening to the other
+/// Dwarf's two pings and its own other pair's, in both orders, pings from 3 ms before to 1 ms
+/// after the listener's own.
+#[test]
+fn listeners_sharing_a_fan_memo_hear_what_each_hears_alone() {
+    use rand_core::{RngCore, SeedableRng};
+    use robo80_emu::testing::AVOID_POLES;
+    use robo80_emu::world::crosstalk::{add_heard_sharing, FanMemo};
+    use robo80_emu::world::{Chassis, Obstacle, Pose};
+    let mut rng = rand_pcg::Pcg32::seed_from_u64(25);
+    let mut unit = move || (rng.next_u32() as f64) / (u32::MAX as f64);
+    let p = SonarParams::default();
+    let mut heard = 0;
+    for case in 0..200 {
+        let mut w = World::new(
+            vec![Arena {
+                shape: ArenaShape::Ellipse {
+                    centre: DVec2::ZERO,
+                    semi_x_mm: 900.0,
+                    semi_y_mm: 650.0,
+                },
+                wall_height_mm: 120.0,
+            }],
+            AVOID_POLES
+                .iter()
+                .map(|&(x, y)| Obstacle::Cylinder {
+                    centre: DVec2::new(x, y),
+                    radius_mm: 40.0,
+                    height_mm: 120.0,
+                })
+                .collect(),
+        );
+        for _ in 0..2 {
+            let (r, th) = (unit().sqrt() * 0.8, unit() * std::f64::consts::TAU);
+            let pose = Pose::new(
+                r * 800.0 * th.cos(),
+                r * 550.0 * th.sin(),
+                unit() * std::f64::consts::TAU,
+            );
+            w.add_robot(Chassis::DWARF, pose, 0);
+        }
+        // Each Dwarf's pairs: 100 mm ahead of the axle, 35 mm either side, 25 degrees out.
+        let pair = |k: usize, side: f64| {
+            let pose = w.robots[k].pose;
+            let at = pose.to_world(DVec2::new(100.0, 35.0 * side));
+            (at, pose.heading_rad + side * 25f64.to_radians())
+        };
+        let t0 = 1_000_000u64;
+        let lead_t = ((unit() * 4.0 - 3.0) * 8_000.0) as i64;
+        let mut pings = Vec::new();
+        for k in 0..2 {
+            for (set, side) in [(SonarSet::FrontLeft, 1.0), (SonarSet::FrontRight, -1.0)] {
+                let (origin, axis_rad) = pair(k, side);
+                let t = if k == 1 { (t0 as i64 + lead_t) as u64 } else { t0 };
+                pings.push(Ping { robot: k, set, t0: t, origin, axis_rad, beam_width_deg: 50.0 });
+            }
+        }
+        let listeners: Vec<Listener> = pings[..2]
+            .iter()
+            .map(|q| Listener {
+                robot: 0,
+                set: q.set,
+                origin: q.origin,
+                axis_rad: q.axis_rad,
+                beam_width_deg: 50.0,
+                t_listen: t0,
+            })
+            .collect();
+        let alone: Vec<Vec<Echo>> = listeners
+            .iter()
+            .map(|l| {
+                let mut out = Vec::new();
+                add_heard(&w, None, &pings, l, &p, &mut out);
+                out
+            })
+            .collect();
+        for order in [[0, 1], [1, 0]] {
+            let mut memo = FanMemo::default();
+            for i in order {
+                let mut out = Vec::new();
+                add_heard_sharing(&mut memo, &w, None, &pings, &listeners[i], &p, &mut out);
+                assert_eq!(out, alone[i], "case {case}, listener {i}, order {order:?}");
+            }
+        }
+        heard += alone.iter().filter(|e| !e.is_empty()).count();
+    }
+    // Not a comparison of empty lists: most listeners hear something.
+    assert!(heard > 300, "only {heard} of 400 listeners heard anything");
+}

@@ -22,6 +22,7 @@
 
 use glam::DVec2;
 
+use super::geometry::Hit;
 use super::sonar::{
     air_loss, crossing, directivity, reflect, Echo, Edge, Scene, SonarParams, Transducer, K_PER_MM,
     MAX_RAYS, MIN_PATH_MM, SMOOTH_COS,
@@ -39,6 +40,43 @@ pub struct Placed {
 impl Placed {
     fn transducer(&self) -> Transducer {
         Transducer { beam_width_deg: self.beam_width_deg, ..Transducer::new(0.0, 0.0, 0.0) }
+    }
+}
+
+/// What one transmitter's fan of rays met, ray by ray: each ray's first hit and, from there,
+/// its once-reflected ray's first hit, each cast the first time a trace asks for it. The
+/// casts depend only on the transmitter (its place, axis and beam, the ray count) and on the
+/// world it is traced in (the transmitter's own body left out), not on who listens: so the
+/// traces of one ping for several receivers, while the world stands still (one robot's run
+/// through one quantum: a Dwarf's two pairs hearing the other Dwarf's two pings), share one
+/// fan and cast each ray once, with the same hits bit for bit.
+#[derive(Clone)]
+pub struct TxFan {
+    first: [Option<Option<(Hit, Target)>>; MAX_RAYS],
+    second: [Option<Option<(Hit, Target)>>; MAX_RAYS],
+}
+
+impl Default for TxFan {
+    fn default() -> Self {
+        TxFan { first: [None; MAX_RAYS], second: [None; MAX_RAYS] }
+    }
+}
+
+impl TxFan {
+    fn first(
+        &mut self,
+        k: usize,
+        cast: impl FnOnce() -> Option<(Hit, Target)>,
+    ) -> Option<(Hit, Target)> {
+        *self.first[k].get_or_insert_with(cast)
+    }
+
+    fn second(
+        &mut self,
+        k: usize,
+        cast: impl FnOnce() -> Option<(Hit, Target)>,
+    ) -> Option<(Hit, Target)> {
+        *self.second[k].get_or_insert_with(cast)
     }
 }
 
@@ -198,6 +236,24 @@ pub fn add_bistatic<S: Scene + ?Sized>(
     p: &SonarParams,
     out: &mut Vec<Echo>,
 ) {
+    add_bistatic_with(None, tx_scene, rx_scene, rx_body, a, b, lead_mm, p, out);
+}
+
+/// [`add_bistatic`] casting A's rays through `fan` if given, which must hold only casts of
+/// this same transmitter `a` in this same `tx_scene` with these same `p.rays` (or be new):
+/// the echoes are the same bit for bit, and the rays already cast are not cast again.
+#[allow(clippy::too_many_arguments)]
+pub fn add_bistatic_with<S: Scene + ?Sized>(
+    mut fan: Option<&mut TxFan>,
+    tx_scene: &S,
+    rx_scene: &S,
+    rx_body: Option<Target>,
+    a: &Placed,
+    b: &Placed,
+    lead_mm: f64,
+    p: &SonarParams,
+    out: &mut Vec<Echo>,
+) {
     // Paths shorter than this arrived before B listened, longer ones after its window.
     let min_path = -lead_mm;
     let max_path = 2.0 * p.max_range_mm - lead_mm;
@@ -228,7 +284,12 @@ pub fn add_bistatic<S: Scene + ?Sized>(
     for (k, slot) in rays.iter_mut().enumerate().take(n) {
         let phi = -lobe_a + step * k as f64;
         let dir = DVec2::from_angle(a.axis_rad + phi);
-        let Some((hit, target)) = tx_scene.cast(a.origin, dir) else { continue };
+        let cast = || tx_scene.cast(a.origin, dir);
+        let first = match fan.as_deref_mut() {
+            Some(f) => f.first(k, cast),
+            None => cast(),
+        };
+        let Some((hit, target)) = first else { continue };
         if Some(target) == rx_body || hit.t_mm > max_path {
             continue;
         }
@@ -271,7 +332,12 @@ pub fn add_bistatic<S: Scene + ?Sized>(
         let d1 = reflect(dir, hit.normal);
         let miss_mm = (cos_b > 0.0 && d1.dot(to_b) > 0.0).then(|| d1.perp_dot(to_b));
         let second = if p.second_order {
-            tx_scene.cast(pt + d1 * 1e-6, d1).and_then(|(h2, t2)| {
+            let cast = || tx_scene.cast(pt + d1 * 1e-6, d1);
+            let second = match fan.as_deref_mut() {
+                Some(f) => f.second(k, cast),
+                None => cast(),
+            };
+            second.and_then(|(h2, t2)| {
                 let q = pt + d1 * h2.t_mm;
                 let d2 = reflect(d1, h2.normal);
                 let back = b.origin - q;

@@ -48,7 +48,7 @@
 use glam::DVec2;
 use robo80_peripherals::sonar::SonarSet;
 
-use super::bistatic::{add_bistatic, sealed_apart, Placed};
+use super::bistatic::{add_bistatic_with, sealed_apart, Placed, TxFan};
 use super::grid::RobotGrid;
 use super::sonar::{beam_gain, Echo, SonarParams, WorldScene};
 use super::{Target, World};
@@ -112,6 +112,44 @@ pub fn add_heard<'p>(
     params: &SonarParams,
     out: &mut Vec<Echo>,
 ) {
+    add_heard_sharing(&mut FanMemo::default(), world, grid, pings, listener, params, out);
+}
+
+/// The fans of rays ([`TxFan`]) of the pings traced so far, by ping: what several listeners
+/// hearing one ping can share. Valid only while the world and grid they were traced in stand
+/// still, and for one [`SonarParams`]: one robot's run through one quantum (a Dwarf's two
+/// pairs latch together and both hear the other Dwarf's pings). An accelerator, not state:
+/// [`add_heard_sharing`] gives the same echoes with a memo new or used (tested,
+/// `emu/tests/world_crosstalk.rs`).
+#[derive(Clone, Default)]
+pub struct FanMemo {
+    fans: Vec<(Ping, Box<TxFan>)>,
+}
+
+impl FanMemo {
+    fn fan(&mut self, p: &Ping) -> &mut TxFan {
+        let k = match self.fans.iter().position(|(q, _)| q == p) {
+            Some(k) => k,
+            None => {
+                self.fans.push((*p, Box::default()));
+                self.fans.len() - 1
+            }
+        };
+        &mut self.fans[k].1
+    }
+}
+
+/// [`add_heard`], each ping's rays cast once across the calls sharing `memo` (which must
+/// hold only fans traced in this `world` and `grid` with these `params`).
+pub fn add_heard_sharing<'p>(
+    memo: &mut FanMemo,
+    world: &World,
+    grid: Option<&RobotGrid>,
+    pings: impl IntoIterator<Item = &'p Ping>,
+    listener: &Listener,
+    params: &SonarParams,
+    out: &mut Vec<Echo>,
+) {
     let before = out.len();
     let rx = Placed {
         origin: listener.origin,
@@ -140,7 +178,16 @@ pub fn add_heard<'p>(
             Placed { origin: p.origin, axis_rad: p.axis_rad, beam_width_deg: p.beam_width_deg };
         let tx_scene = WorldScene { world, exclude: Some(p.robot), grid };
         let rx_body = (p.robot != listener.robot).then_some(Target::Robot(listener.robot));
-        add_bistatic(&tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
+        if p.robot == listener.robot {
+            // A robot's own other set's ping: its other sets do not listen to it in the same
+            // quantum (a Dwarf's two pairs each hear the other's), so nothing to share, and
+            // a fan is not worth making (a learner hears only these: the default scenario's
+            // two robots are sealed apart).
+            add_bistatic_with(None, &tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
+        } else {
+            let fan = Some(memo.fan(p));
+            add_bistatic_with(fan, &tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
+        }
     }
     if out.len() > before {
         out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm));
