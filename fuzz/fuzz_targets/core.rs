@@ -10,49 +10,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use robo80_z80::{Bus, Cycle, Tstates, Z80};
-
-struct ChaosBus {
-    mem: Vec<u8>,
-    x: u64,
-    int_density: u8,
-    nmi_density: u8,
-    max_wait: u8,
-}
-
-impl ChaosBus {
-    fn next(&mut self) -> u8 {
-        self.x ^= self.x << 13;
-        self.x ^= self.x >> 7;
-        self.x ^= self.x << 17;
-        self.x as u8
-    }
-}
-
-impl Bus for ChaosBus {
-    const HAS_WAIT_STATES: bool = true;
-    fn read(&mut self, addr: u16, _t: Tstates) -> u8 {
-        self.mem[addr as usize]
-    }
-    fn write(&mut self, addr: u16, value: u8, _t: Tstates) {
-        self.mem[addr as usize] = value;
-    }
-    fn input(&mut self, _port: u16, _t: Tstates) -> u8 {
-        self.next()
-    }
-    fn int_ack(&mut self, _t: Tstates) -> u8 {
-        self.next()
-    }
-    fn wait_states(&mut self, _c: Cycle, _a: u16, _t: Tstates) -> u32 {
-        (self.next() % (self.max_wait + 1)) as u32
-    }
-    fn int_line(&mut self, _t: Tstates) -> bool {
-        self.next() < self.int_density
-    }
-    fn nmi_edge(&mut self, _t: Tstates) -> bool {
-        self.next() < self.nmi_density
-    }
-}
+use robo80_z80::chaos::ChaosBus;
+use robo80_z80::Z80;
 
 fuzz_target!(|data: &[u8]| {
     let Some((head, program)) = data.split_first_chunk::<8>() else { return };

@@ -82,6 +82,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bus;
+pub mod chaos;
 mod cpu;
 pub mod time;
 

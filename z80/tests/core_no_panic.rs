@@ -4,54 +4,11 @@
 //! with overflow checks and debug assertions, run by CI).
 
 use proptest::prelude::*;
-use robo80_z80::{Bus, Tstates, Z80};
+use robo80_z80::chaos::ChaosBus;
+use robo80_z80::Z80;
 
-/// Random memory; /INT asserted on a seeded pattern; NMI edges now and then; any byte on the
-/// data bus at acknowledge; every port reads a random byte; up to `max_wait` wait states.
-///
-/// Both tests use this one bus and step through `step_out_of_line`: each bus type and each
-/// inlined `step` is a whole copy of the core, and CI builds this test unoptimised.
-struct ChaosBus {
-    mem: Vec<u8>,
-    x: u64,
-    int_density: u8,
-    nmi_density: u8,
-    max_wait: u8,
-}
-
-impl ChaosBus {
-    fn next(&mut self) -> u8 {
-        self.x ^= self.x << 13;
-        self.x ^= self.x >> 7;
-        self.x ^= self.x << 17;
-        self.x as u8
-    }
-}
-
-impl Bus for ChaosBus {
-    const HAS_WAIT_STATES: bool = true;
-    fn read(&mut self, addr: u16, _t: Tstates) -> u8 {
-        self.mem[addr as usize]
-    }
-    fn write(&mut self, addr: u16, value: u8, _t: Tstates) {
-        self.mem[addr as usize] = value;
-    }
-    fn input(&mut self, _port: u16, _t: Tstates) -> u8 {
-        self.next()
-    }
-    fn int_ack(&mut self, _t: Tstates) -> u8 {
-        self.next()
-    }
-    fn wait_states(&mut self, _c: robo80_z80::Cycle, _a: u16, _t: Tstates) -> u32 {
-        (self.next() % (self.max_wait + 1)) as u32
-    }
-    fn int_line(&mut self, _t: Tstates) -> bool {
-        self.next() < self.int_density
-    }
-    fn nmi_edge(&mut self, _t: Tstates) -> bool {
-        self.next() < self.nmi_density
-    }
-}
+// Both tests use one bus type and step through `step_out_of_line`: each bus type and each
+// inlined `step` is a whole copy of the core, and the test binary's build time is the copies'.
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(80), ..ProptestConfig::default() })]
@@ -69,7 +26,7 @@ proptest! {
         let mut bus =
             ChaosBus { mem: vec![0; 0x10000], x: seed, int_density, nmi_density, max_wait: 2 };
         for k in 0..0x10000 {
-            bus.mem[k] = bus.next();
+            bus.mem[k] = bus.draw();
         }
         let mut cpu = Z80::new();
         cpu.regs.im = im;
