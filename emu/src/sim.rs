@@ -377,6 +377,12 @@ fn sort_pings(pings: &mut [Ping]) {
     });
 }
 
+/// A transmitter's bits of the quantum into its log (the first [`IR_LOG_BITS`]).
+fn log_ir_bits(log: &mut Vec<IrBit>, bits: &[IrBit]) {
+    let room = IR_LOG_BITS.saturating_sub(log.len());
+    log.extend(bits.iter().take(room));
+}
+
 /// Per robot, the links it transmits on as (receiver, index in `links`), sorted.
 fn links_by_tx(links: &[Link], robots: usize) -> Vec<Vec<(usize, usize)>> {
     let mut by_tx = vec![Vec::new(); robots];
@@ -967,10 +973,37 @@ impl Sim {
     /// simulation has then, since nothing touched it before ([`Sim::set_all_pairs`] makes
     /// them all at once; tested equal).
     fn exchange_ir(&mut self, end: Tstates) {
-        if self.links_by_tx.len() != self.robots.len()
+        // Whether each robot can link, made at the first bits of the quantum.
+        let mut learning: Option<Vec<bool>> = None;
+        for tx in 0..self.robots.len() {
+            let bits = self.robots[tx].machine.take_ir_bits(end);
+            if bits.is_empty() {
+                continue;
+            }
+            log_ir_bits(&mut self.robots[tx].ir_tx_log, &bits);
+            let learning = learning.get_or_insert_with(|| {
+                self.robots.iter().map(|r| r.kind == RobotKind::Learning).collect()
+            });
+            for (rx, delivered) in self.route_ir(tx, &bits, learning) {
+                self.robots[rx].machine.receive_ir_bits(&delivered);
+            }
+        }
+    }
+
+    /// Robot `tx`'s bits of the quantum to the receivers that hear it, each through its
+    /// link (made here when first heard): the bits as each receiver gets them, by receiver.
+    /// `learning[i]`: robot `i` has a modem.
+    fn route_ir(
+        &mut self,
+        tx: usize,
+        bits: &[IrBit],
+        learning: &[bool],
+    ) -> Vec<(usize, Vec<IrBit>)> {
+        let n = learning.len();
+        if self.links_by_tx.len() != n
             || self.links_by_tx.iter().map(Vec::len).sum::<usize>() != self.links.len()
         {
-            self.links_by_tx = links_by_tx(&self.links, self.robots.len());
+            self.links_by_tx = links_by_tx(&self.links, n);
         }
         // The range bound costs some 10^4 pows: computed again only when the model changes.
         let max_range_mm = match self.ir_range {
@@ -981,79 +1014,64 @@ impl Sim {
                 r
             }
         };
+        let may_link = |tx: usize, rx: usize| tx != rx && learning[tx] && learning[rx];
         let mut near = Vec::new();
+        let grid = self.grid_live.then_some(&self.sensor_grid);
+        match grid {
+            Some(g) if max_range_mm.is_finite() => {
+                // A robot's pose lies inside its footprint's bounding circle.
+                let r = max_range_mm + 2.0 * g.max_radius_mm();
+                g.near(self.world.robots[tx].pose.position(), r, &mut near);
+            }
+            _ => near.extend(0..n),
+        }
+        let from = &self.links_by_tx[tx];
         let mut heard_rx = Vec::new();
-        let mut heard = Vec::new();
-        for tx in 0..self.robots.len() {
-            let bits = self.robots[tx].machine.take_ir_bits(end);
-            if bits.is_empty() {
+        for &rx in &near {
+            let at = from.partition_point(|&(r, _)| r < rx);
+            let made = from.get(at).is_some_and(|&(r, _)| r == rx);
+            if !made && !may_link(tx, rx) {
                 continue;
             }
-            let log = &mut self.robots[tx].ir_tx_log;
-            let room = IR_LOG_BITS.saturating_sub(log.len());
-            log.extend(bits.iter().take(room));
-            let grid = self.grid_live.then_some(&self.sensor_grid);
-            match grid {
-                Some(g) if max_range_mm.is_finite() => {
-                    // A robot's pose lies inside its footprint's bounding circle.
-                    let r = max_range_mm + 2.0 * g.max_radius_mm();
-                    g.near(self.world.robots[tx].pose.position(), r, &mut near);
-                }
-                _ => {
-                    near.clear();
-                    near.extend(0..self.robots.len());
-                }
-            }
-            let from = &self.links_by_tx[tx];
-            heard_rx.clear();
-            for &rx in &near {
-                let at = from.partition_point(|&(r, _)| r < rx);
-                let made = from.get(at).is_some_and(|&(r, _)| r == rx);
-                if !made && !self.may_link(tx, rx) {
-                    continue;
-                }
-                let (a, b) = (&self.world.robots[tx].pose, &self.world.robots[rx].pose);
-                // The free-space budget first: the line of sight only where it could matter.
-                let free = world::infrared::link(a, b, &self.ir_params, true);
-                if free.heard && self.world.ir_line_of_sight_in(tx, rx, &self.ir_params, grid) {
-                    heard_rx.push((rx, free.bit_error_probability));
-                }
-            }
-            heard.clear();
-            for &(rx, p_channel) in &heard_rx {
-                let from = &mut self.links_by_tx[tx];
-                let at = from.partition_point(|&(r, _)| r < rx);
-                if from.get(at).is_none_or(|&(r, _)| r != rx) {
-                    from.insert(at, (rx, self.links.len()));
-                    self.links.push(new_link(self.seed, self.link_loss, tx, rx));
-                }
-                heard.extend(
-                    from[at..]
-                        .iter()
-                        .take_while(|&&(r, _)| r == rx)
-                        .map(|&(_, li)| (li, p_channel)),
-                );
-            }
-            for &(li, p_channel) in &heard {
-                let rx = self.links[li].rx;
-                let link = &mut self.links[li];
-                let mut delivered = bits.clone();
-                for b in &mut delivered {
-                    // The chain runs once per bit period, sent or not.
-                    let period = b.t.0 * 3 / robo80_peripherals::ir::BIT_THIRDS;
-                    if let Some(last) = link.period {
-                        link.loss.skip(period.saturating_sub(last + 1), &mut link.rng);
-                    }
-                    link.period = Some(period);
-                    if link.loss.step(&mut link.rng, p_channel) {
-                        b.bit = !b.bit;
-                        link.bits_flipped += 1;
-                    }
-                    link.bits_sent += 1;
-                }
-                self.robots[rx].machine.receive_ir_bits(&delivered);
+            let (a, b) = (&self.world.robots[tx].pose, &self.world.robots[rx].pose);
+            // The free-space budget first: the line of sight only where it could matter.
+            let free = world::infrared::link(a, b, &self.ir_params, true);
+            if free.heard && self.world.ir_line_of_sight_in(tx, rx, &self.ir_params, grid) {
+                heard_rx.push((rx, free.bit_error_probability));
             }
         }
+        let mut heard = Vec::new();
+        for &(rx, p_channel) in &heard_rx {
+            let from = &mut self.links_by_tx[tx];
+            let at = from.partition_point(|&(r, _)| r < rx);
+            if from.get(at).is_none_or(|&(r, _)| r != rx) {
+                from.insert(at, (rx, self.links.len()));
+                self.links.push(new_link(self.seed, self.link_loss, tx, rx));
+            }
+            heard.extend(
+                from[at..].iter().take_while(|&&(r, _)| r == rx).map(|&(_, li)| (li, p_channel)),
+            );
+        }
+        let mut out = Vec::with_capacity(heard.len());
+        for &(li, p_channel) in &heard {
+            let link = &mut self.links[li];
+            let mut delivered = bits.to_vec();
+            for b in &mut delivered {
+                // The chain runs once per bit period, sent or not.
+                let period = b.t.0 * 3 / robo80_peripherals::ir::BIT_THIRDS;
+                if let Some(last) = link.period {
+                    link.loss.skip(period.saturating_sub(last + 1), &mut link.rng);
+                }
+                link.period = Some(period);
+                if link.loss.step(&mut link.rng, p_channel) {
+                    b.bit = !b.bit;
+                    link.bits_flipped += 1;
+                }
+                link.bits_sent += 1;
+            }
+            out.push((link.rx, delivered));
+        }
+        out
     }
 
     fn record_poses(&mut self) {
