@@ -55,7 +55,9 @@ cargo build --release --target "$host" "${bins[@]}"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 mkdir -p artifacts
-for t in "${targets[@]}"; do
+# One target for its budget; a crash prints the end of its log and fails.
+fuzz_one() {
+  local t="$1" s runs
   mkdir -p "$out/$t" "artifacts/$t"
   s="$(budget "$t")"
   # shellcheck disable=SC2046 # the seed folders are words
@@ -63,8 +65,26 @@ for t in "${targets[@]}"; do
     -max_len=4096 -print_final_stats=1 "$out/$t" $(seeds "$t") 2>"$out/$t.log" || {
     tail -n 40 "$out/$t.log"
     echo "fuzz: $t crashed (input in fuzz/artifacts/$t/)"
-    exit 1
+    return 1
   }
   runs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$out/$t.log")"
   echo "fuzz: $t ran ${s} s, ${runs:-?} inputs, no crash"
+}
+
+# The targets side by side, one per core (each is a single-threaded libFuzzer process with
+# its own output folder): the same fuzzing in half the time on CI's two cores.
+jobs="${FUZZ_JOBS:-$(nproc 2>/dev/null || echo 1)}"
+failed=0
+running=()
+for t in "${targets[@]}"; do
+  fuzz_one "$t" &
+  running+=("$!")
+  if [ "${#running[@]}" -ge "$jobs" ]; then
+    wait "${running[0]}" || failed=1
+    running=("${running[@]:1}")
+  fi
 done
+for p in "${running[@]}"; do
+  wait "$p" || failed=1
+done
+exit "$failed"
