@@ -30,6 +30,7 @@ macro_rules! per_opcode {
 mod alu;
 mod cb;
 mod ed;
+mod erased;
 mod exec;
 pub mod flags;
 
@@ -292,20 +293,6 @@ impl Z80 {
         (self.dispatch(bus, op, last_q), last_q)
     }
 
-    /// The step after a DD/FD prefix that was followed by another one.
-    #[cold]
-    fn resume_prefixed<B: Bus>(&mut self, bus: &mut B) -> StepKind {
-        let pending = self.pending_prefix;
-        self.pending_prefix = HL;
-        self.last_q = self.begin_instruction();
-        if pending & IM0_PREFIX != 0 {
-            let kind = self.run_prefixed(&mut Im0Response(bus), pending & !IM0_PREFIX);
-            self.mark_im0_prefix();
-            return if kind == StepKind::Prefix { kind } else { StepKind::Interrupt };
-        }
-        self.run_prefixed(bus, pending)
-    }
-
     /// A prefix left pending by an IM 0 response keeps the response going.
     fn mark_im0_prefix(&mut self) {
         if self.pending_prefix != HL {
@@ -412,13 +399,8 @@ impl Z80 {
         self.regs.iff1 = false;
         self.regs.iff2 = false;
         match self.regs.im {
-            0 => {
-                // M1 with IORQ and two automatic wait states (6 T), then the instruction the
-                // device supplies: RST n adds 1 + 3 + 3 for 13 in all.
-                let op = self.int_ack_cycle(bus, 6);
-                self.dispatch(&mut Im0Response(bus), op, self.last_q);
-                self.mark_im0_prefix();
-            }
+            // The whole decoder once, behind a `dyn` bus (`erased`).
+            0 => self.respond_im0(bus),
             1 => {
                 // 7 T acknowledge (IORQ + 2 waits + 1 for SP), push PC: 13 T.
                 self.int_ack_cycle(bus, 7);
