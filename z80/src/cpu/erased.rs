@@ -7,7 +7,7 @@
 //! [`ErasedBus`] they are one copy each, at one virtual call per machine cycle on paths a
 //! program takes almost never; the hot step loop stays generic.
 
-use super::{Im0Response, StepKind, HL, IM0_PREFIX, Z80};
+use super::{forward_bus, Im0Response, StepKind, HL, IM0_PREFIX, Z80};
 use crate::bus::{Bus, Cycle};
 use crate::time::Tstates;
 
@@ -70,39 +70,14 @@ pub(super) struct ErasedBus<'a>(pub(super) &'a mut dyn DynBus);
 impl Bus for ErasedBus<'_> {
     const HAS_WAIT_STATES: bool = true;
 
-    fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
-        self.0.fetch(addr, t)
-    }
-    fn read(&mut self, addr: u16, t: Tstates) -> u8 {
-        self.0.read(addr, t)
-    }
-    fn write(&mut self, addr: u16, value: u8, t: Tstates) {
-        self.0.write(addr, value, t)
-    }
-    fn input(&mut self, port: u16, t: Tstates) -> u8 {
-        self.0.input(port, t)
-    }
-    fn output(&mut self, port: u16, value: u8, t: Tstates) {
-        self.0.output(port, value, t)
-    }
-    fn int_ack(&mut self, t: Tstates) -> u8 {
-        self.0.int_ack(t)
-    }
-    fn int_read(&mut self, addr: u16, t: Tstates) -> u8 {
-        self.0.int_read(addr, t)
-    }
+    forward_bus!();
+
     fn wait_states(&mut self, cycle: Cycle, addr: u16, t: Tstates) -> u32 {
         if self.0.has_wait_states() {
             self.0.wait_states(cycle, addr, t)
         } else {
             0
         }
-    }
-    fn int_line(&mut self, t: Tstates) -> bool {
-        self.0.int_line(t)
-    }
-    fn nmi_edge(&mut self, t: Tstates) -> bool {
-        self.0.nmi_edge(t)
     }
 }
 

@@ -593,38 +593,47 @@ impl Z80 {
 /// cycles, operand reads come from the device, PC does not advance (see [`crate::bus`]).
 struct Im0Response<'a, B>(&'a mut B);
 
+/// The [`Bus`] methods but `wait_states`, each passed to `self.0` (the core's bus adapters).
+macro_rules! forward_bus {
+    () => {
+        fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
+            self.0.fetch(addr, t)
+        }
+        fn read(&mut self, addr: u16, t: Tstates) -> u8 {
+            self.0.read(addr, t)
+        }
+        fn write(&mut self, addr: u16, value: u8, t: Tstates) {
+            self.0.write(addr, value, t)
+        }
+        fn input(&mut self, port: u16, t: Tstates) -> u8 {
+            self.0.input(port, t)
+        }
+        fn output(&mut self, port: u16, value: u8, t: Tstates) {
+            self.0.output(port, value, t)
+        }
+        fn int_ack(&mut self, t: Tstates) -> u8 {
+            self.0.int_ack(t)
+        }
+        fn int_read(&mut self, addr: u16, t: Tstates) -> u8 {
+            self.0.int_read(addr, t)
+        }
+        fn int_line(&mut self, t: Tstates) -> bool {
+            self.0.int_line(t)
+        }
+        fn nmi_edge(&mut self, t: Tstates) -> bool {
+            self.0.nmi_edge(t)
+        }
+    };
+}
+pub(crate) use forward_bus;
+
 impl<B: Bus> Bus for Im0Response<'_, B> {
     const HAS_WAIT_STATES: bool = B::HAS_WAIT_STATES;
     const IM0_RESPONSE: bool = true;
 
-    fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
-        self.0.fetch(addr, t)
-    }
-    fn read(&mut self, addr: u16, t: Tstates) -> u8 {
-        self.0.read(addr, t)
-    }
-    fn write(&mut self, addr: u16, value: u8, t: Tstates) {
-        self.0.write(addr, value, t)
-    }
-    fn input(&mut self, port: u16, t: Tstates) -> u8 {
-        self.0.input(port, t)
-    }
-    fn output(&mut self, port: u16, value: u8, t: Tstates) {
-        self.0.output(port, value, t)
-    }
-    fn int_ack(&mut self, t: Tstates) -> u8 {
-        self.0.int_ack(t)
-    }
-    fn int_read(&mut self, addr: u16, t: Tstates) -> u8 {
-        self.0.int_read(addr, t)
-    }
+    forward_bus!();
+
     fn wait_states(&mut self, cycle: Cycle, addr: u16, t: Tstates) -> u32 {
         self.0.wait_states(cycle, addr, t)
-    }
-    fn int_line(&mut self, t: Tstates) -> bool {
-        self.0.int_line(t)
-    }
-    fn nmi_edge(&mut self, t: Tstates) -> bool {
-        self.0.nmi_edge(t)
     }
 }
