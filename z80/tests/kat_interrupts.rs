@@ -589,6 +589,42 @@ fn im0_ddcb_instruction_takes_displacement_and_opcode_from_the_device() {
     );
 }
 
+/// IM 0 with `DD FD 21 34 12`: a DD followed by FD is dropped, and LD IY,1234h runs. Each
+/// opcode byte comes in an acknowledge of 6 T (DD at 0..6, FD at 6..12, 21h at 12..18) and
+/// the operands in two device reads (18..21, 21..24), each strobed one T-state after its
+/// cycle starts: 24 T in all (LD IY,nn's 14, an extra prefix's 4, plus 2 per opcode byte),
+/// R + 3, PC stays at 0100h. The core stops between the two prefixes (a DD DD chain is a
+/// step of its own, as in SingleStepTests), and the next step must still be the response:
+/// its opcode from the device, not from memory at PC.
+#[test]
+fn im0_prefix_chain_keeps_the_response_going_across_steps() {
+    let mut bus = RecBus::with(0x0100, &[0x00]);
+    bus.device_bytes = vec![0xDD, 0xFD, 0x21, 0x34, 0x12];
+    bus.int_from(0);
+    bus.ack_releases_int = true;
+    let mut cpu = cpu_at(0x0100, 0x8000);
+    enable(&mut cpu, 0);
+
+    let first = cpu.step_out_of_line(&mut bus);
+    let second = cpu.step_out_of_line(&mut bus);
+    assert_eq!(first + second, 24);
+    assert_eq!(cpu.regs.iy, 0x1234);
+    assert_eq!(cpu.regs.pc, 0x0100);
+    assert_eq!(cpu.regs.r, 3);
+    assert_eq!(
+        bus.log,
+        [
+            acc(Kind::Ack, 0, 0xDD, 2),
+            acc(Kind::Ack, 0, 0xFD, 8),
+            acc(Kind::Ack, 0, 0x21, 14),
+            acc(Kind::IntRead, 0x0100, 0x34, 19),
+            acc(Kind::IntRead, 0x0100, 0x12, 22),
+        ]
+    );
+    assert_eq!(cpu.step_out_of_line(&mut bus), 4, "then the interrupted NOP");
+    assert_eq!(cpu.regs.pc, 0x0101);
+}
+
 /// IM 0 with `JR -2` (18h FEh): PC does not advance in the response, so the jump is relative
 /// to the interrupted PC: 0100h - 2 = 00FEh. 6 + 3 + 5 = 14 T (JR's 12 plus 2).
 #[test]
