@@ -178,16 +178,12 @@ pub fn add_heard_sharing<'p>(
             Placed { origin: p.origin, axis_rad: p.axis_rad, beam_width_deg: p.beam_width_deg };
         let tx_scene = WorldScene { world, exclude: Some(p.robot), grid };
         let rx_body = (p.robot != listener.robot).then_some(Target::Robot(listener.robot));
-        if p.robot == listener.robot {
-            // A robot's own other set's ping: its other sets do not listen to it in the same
-            // quantum (a Dwarf's two pairs each hear the other's), so nothing to share, and
-            // a fan is not worth making (a learner hears only these: the default scenario's
-            // two robots are sealed apart).
-            add_bistatic_with(None, &tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
-        } else {
-            let fan = Some(memo.fan(p));
-            add_bistatic_with(fan, &tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
-        }
+        // A robot's own other set's ping: its other sets do not listen to it in the same
+        // quantum (a Dwarf's two pairs each hear the other's), so nothing to share, and a
+        // fan is not worth making (a learner hears only these: the default scenario's two
+        // robots are sealed apart).
+        let fan = (p.robot != listener.robot).then(|| memo.fan(p));
+        add_bistatic_with(fan, &tx_scene, &rx_scene, rx_body, &tx, &rx, lead_mm, params, out);
     }
     if out.len() > before {
         out.sort_by(|a, b| a.range_mm.total_cmp(&b.range_mm));
