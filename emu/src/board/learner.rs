@@ -371,7 +371,11 @@ fn power_on_ram(seed: u64) -> Box<[u8]> {
 }
 
 impl Bus for LearnerBus<'_> {
-    #[inline]
+    // Always: left to LLVM, the opcode fetch stayed a call from the core's loop (every M1,
+    // about 11 of its 28 host instructions the call's own); inlined, the default run takes
+    // 1.8 % fewer instructions and the loop grows 98 -> 105 KB. The same for `read` and
+    // `write` took 0.4 % more off and doubled the loop (189 KB) for no gain in time.
+    #[inline(always)]
     fn fetch(&mut self, addr: u16, t: Tstates) -> u8 {
         let hw = &mut *self.hw;
         let op = hw.mem_read(addr);

@@ -91,9 +91,6 @@ struct Ray {
     /// Signed miss distance of the reflected ray from B (None: B is behind it or behind the
     /// surface).
     miss_mm: Option<f64>,
-    /// Where B sees P, off B's axis (NaN where P's face is turned from B: then it is not
-    /// needed).
-    phi_in: f64,
     second: Option<Second>,
 }
 
@@ -299,12 +296,12 @@ pub fn add_bistatic_with<S: Scene + ?Sized>(
         let path = hit.t_mm + r_b;
         let cos_a = (-dir.dot(hit.normal)).clamp(0.0, 1.0);
         let cos_b = to_b.dot(hit.normal) / r_b;
-        // Only a face turned to B makes an echo of either kind (the diffuse patch and the
-        // specular crossing both need it), so only there is B's angle worked out.
-        let phi_in = if cos_b > 0.0 { axis_b.angle_to(pt - b.origin) } else { f64::NAN };
         let surf = tx_scene.surface(target);
-        // Diffuse: this ray's patch, lit by A, seen by B.
-        if cos_b > 0.0 && phi_in.abs() <= lobe_b && heard(path) {
+        // Diffuse: this ray's patch, lit by A, seen by B. Only a face turned to B makes an
+        // echo of either kind, and B's angle to P is worked out only where the patch's echo
+        // would be heard (the specular crossing below works out its own, at a crossing).
+        let phi_in = (cos_b > 0.0 && heard(path)).then(|| axis_b.angle_to(pt - b.origin));
+        if let Some(phi_in) = phi_in.filter(|p| p.abs() <= lobe_b) {
             let (d_a, d_b) = (directivity(phi, ka_a), directivity(phi_in, ka_b));
             let ds = hit.t_mm * step / cos_a.max(0.1);
             let area = surf.height_mm.min(hit.t_mm * wv) * ds;
@@ -352,15 +349,7 @@ pub fn add_bistatic_with<S: Scene + ?Sized>(
         } else {
             None
         };
-        *slot = Some(Ray {
-            target,
-            normal: hit.normal,
-            point: pt,
-            path_mm: path,
-            miss_mm,
-            phi_in,
-            second,
-        });
+        *slot = Some(Ray { target, normal: hit.normal, point: pt, path_mm: path, miss_mm, second });
     }
     for k in 0..n - 1 {
         let (Some(r0), Some(r1)) = (rays[k], rays[k + 1]) else { continue };
@@ -371,7 +360,10 @@ pub fn add_bistatic_with<S: Scene + ?Sized>(
         if let (Some(m0), Some(m1)) = (r0.miss_mm, r1.miss_mm) {
             if let Some(f) = crossing(m0, m1) {
                 let phi_out = -lobe_a + step * (k as f64 + f);
-                let phi_in = r0.phi_in + (r1.phi_in - r0.phi_in) * f;
+                // B's angles to the two points (both faces are turned to B: m0, m1 exist).
+                let (r0_in, r1_in) =
+                    (axis_b.angle_to(r0.point - b.origin), axis_b.angle_to(r1.point - b.origin));
+                let phi_in = r0_in + (r1_in - r0_in) * f;
                 let path = r0.path_mm + (r1.path_mm - r0.path_mm) * f;
                 let at = r0.point + (r1.point - r0.point) * f;
                 if phi_in.abs() <= lobe_b && heard(path) && in_sight(rx_scene, b.origin, at) {

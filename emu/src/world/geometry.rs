@@ -35,6 +35,7 @@ pub fn ray_segment(origin: DVec2, dir: DVec2, a: DVec2, b: DVec2) -> Option<Hit>
 }
 
 /// Ray against a circle (from outside: the first crossing; from inside: the exit).
+#[inline]
 pub fn ray_circle(origin: DVec2, dir: DVec2, centre: DVec2, radius_mm: f64) -> Option<Hit> {
     let oc = origin - centre;
     let b = oc.dot(dir);

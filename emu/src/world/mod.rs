@@ -527,11 +527,13 @@ impl World {
                 *c = true;
             }
         }
-        // Filled in place: collecting them moved each Plan (a memcpy per robot per step).
-        let mut plans: PerRobot<Option<Plan>> = smallvec::smallvec![None; n];
+        // Filled in place: collecting them moved each Plan (a memcpy per robot per step),
+        // and `smallvec![None; n]` returned its whole inline array by value (another).
+        let mut plans: PerRobot<Option<Plan>> = PerRobot::new();
+        plans.resize_with(n, || None);
         for (i, plan) in plans.iter_mut().enumerate() {
             if !(fixed(i) || coupled[i]) {
-                *plan = Some(self.plan_alone(i, speeds[i], dt_s, grid.as_deref()));
+                self.plan_alone(i, speeds[i], dt_s, grid.as_deref(), plan);
             }
         }
         if coupled.iter().any(|&c| c) {
@@ -642,7 +644,8 @@ impl World {
                 ..StepOutcome::default()
             };
         }
-        let p = self.plan_alone(index, w, dt_s, grid);
+        let mut slot = None;
+        let p = self.plan_alone(index, w, dt_s, grid, &mut slot);
         self.robots[index].pose = p.pose;
         self.robots[index].motion = p.motion;
         for d in &p.path_mm[..p.rounds] {
@@ -658,16 +661,21 @@ impl World {
     }
 
     /// Where robot `index` goes in `dt_s` wanting `w`, every other robot held where it is.
-    fn plan_alone(
+    ///
+    /// The plan is built in `slot` (and returned from there): returned by value it was
+    /// copied twice on its way into the caller's list, two `memcpy`s of 200 bytes per robot
+    /// per step.
+    fn plan_alone<'s>(
         &self,
         index: usize,
         w: WheelSpeeds,
         dt_s: f64,
         grid: Option<&RobotGrid>,
-    ) -> Plan {
+        slot: &'s mut Option<Plan>,
+    ) -> &'s Plan {
         let chassis = self.robots[index].chassis;
         let start = self.robots[index].pose;
-        let mut plan = Plan::new(start, w);
+        let plan = slot.insert(Plan::new(start, w));
         let mut left_s = dt_s;
         let mut contacts = Vec::new();
         for _ in 0..CONTACT_ROUNDS {
