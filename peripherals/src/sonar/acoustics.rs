@@ -221,7 +221,8 @@ impl FrontEnd {
     /// [`FrontEnd::first_crossing`] with the threshold and the transmit ringing at each tick
     /// read from `tables` (the values the chained loop computes, so the same crossing and
     /// the same noise draws): a ping then costs an exponential only where an echo is near
-    /// the threshold.
+    /// the threshold, and a tick a few additions (the decaying echoes' bounds are one
+    /// running product, see `BOUND_SLACK`).
     fn first_crossing_tabled(
         &self,
         tables: &TickTables,
@@ -233,13 +234,10 @@ impl FrontEnd {
         let tb = self.burst_us();
         let ring_end_us = tb + NEGLIGIBLE_TAUS * self.ring_tau_us;
         let echo_len_us = tb + NEGLIGIBLE_TAUS * self.rise_us;
-        let mut arrivals: Vec<(f64, f64, PulseBound)> = profile
+        let mut arrivals: Vec<(f64, f64)> = profile
             .echoes
             .iter()
-            .map(|e| {
-                let te = 2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US;
-                (te, e.amplitude_mv, PulseBound::new(e.amplitude_mv))
-            })
+            .map(|e| (2.0 * e.range_mm / SPEED_OF_SOUND_MM_PER_US, e.amplitude_mv))
             .collect();
         arrivals.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (mut first, mut last) = (0, 0);
@@ -247,6 +245,14 @@ impl FrontEnd {
         let rise_gain = 1.0 - (-tb / self.rise_us).exp();
         let margin = NOISE_SIGMAS * self.noise_rms_mv;
         let loud = if hold_min { &tables.loud_held } else { &tables.loud };
+        // The echoes' bound in two parts (the chained loop's `PulseBound`s summed, without a
+        // product per echo per tick): `arrivals[first..decaying_to]` are past their burst,
+        // and all of them decay with the same time constant, so one running product bounds
+        // their sum (`decay_bound`: each joins at its amplitude, then shrinks by `Q` a tick,
+        // as its own bound would; one that dies away is left in, a bound still); those
+        // still in their burst are bounded by their amplitudes. Summed in another order than
+        // the envelope, so the sum is widened by `BOUND_SLACK` before the test.
+        let (mut decaying_to, mut decay_bound) = (0, 0.0f64);
         let mut k = 0;
         while k < self.timeout_ticks {
             k += 1;
@@ -261,6 +267,8 @@ impl FrontEnd {
                 first += 1;
             }
             if first == last {
+                // Nothing under way: the decaying part starts again from nothing.
+                (decaying_to, decay_bound) = (first, 0.0);
                 // No echo under way: up to the next loud tick or the next arrival, whichever
                 // comes first, every tick is skipped below without a draw (no state changes).
                 let next_loud = loud[k as usize - 1];
@@ -272,23 +280,32 @@ impl FrontEnd {
                     continue;
                 }
             }
-            // The ringing's own value bounds it; the echoes' bounds as in the chained loop.
+            // Those decaying since an earlier tick shrink (none below 1e-100, as a
+            // `PulseBound`: no product that could reach subnormals); those whose decay
+            // begins at this tick join at their amplitude. Arrivals are sorted, so the
+            // decaying ones are a prefix of those under way.
+            if decay_bound > 1e-100 {
+                decay_bound *= echo_q;
+            }
+            decaying_to = decaying_to.max(first);
+            while decaying_to < last && t_us - arrivals[decaying_to].0 >= tb {
+                decay_bound += arrivals[decaying_to].1.max(0.0);
+                decaying_to += 1;
+            }
+            // The ringing's own value bounds it.
             let ringing = t_us < ring_end_us;
-            let mut bound = 0.0;
-            if ringing {
-                bound += ring_k;
+            let mut bound = if ringing { ring_k } else { 0.0 } + decay_bound;
+            for a in &arrivals[decaying_to..last] {
+                bound += a.1.max(0.0);
             }
-            for a in &mut arrivals[first..last] {
-                bound += a.2.at(t_us - a.0 >= tb, echo_q);
-            }
-            if bound + margin <= threshold {
+            if bound * BOUND_SLACK + margin <= threshold {
                 continue;
             }
             let mut e = 0.0;
             if ringing {
                 e += ring_k;
             }
-            for &(te, amp, _) in &arrivals[first..last] {
+            for &(te, amp) in &arrivals[first..last] {
                 e += self.pulse_with(rise_gain, amp, t_us - te, self.rise_us);
             }
             let e = e.min(self.vsat_mv);
@@ -527,6 +544,13 @@ fn first_tick_at_or_after(te_us: f64, tick_us: f64, k: u32) -> u32 {
     }
     j
 }
+
+/// How much the tabled comparator widens its sum of the pulses' bounds: summed in another
+/// order than the envelope (the ringing, the decaying echoes' running product, then those in
+/// their burst), the rounded sum can fall a few units in the last place (relative 1e-13 over
+/// a window of running products) under the envelope's when a pulse meets its bound; 1e-9
+/// relative covers that many times over, and costs nothing near a threshold it is clear of.
+const BOUND_SLACK: f64 = 1.0 + 1e-9;
 
 /// An upper bound on one pulse of the envelope, tick by tick, without an exponential.
 ///
