@@ -313,6 +313,8 @@ pub const NEAR_MM: f64 = (QUANTUM_T + MAX_OVERSHOOT_T) as f64 * crosstalk::SOUND
 struct NearField {
     /// Per robot, its transducers' places (world, mm), in the order of its sets.
     ears: Vec<Vec<DVec2>>,
+    /// Per robot, a circle holding its ears: (centre, radius mm), the centre its pose.
+    ear_circles: Vec<(DVec2, f64)>,
     near: Vec<bool>,
     /// The grid's candidates (scratch).
     cand: Vec<usize>,
@@ -324,15 +326,28 @@ impl NearField {
     /// vectors are allocated once, not four times a quantum for two robots.
     fn rebuild(&mut self, world: &World, robots: &[SimRobot], grid: Option<&RobotGrid>) {
         self.ears.resize_with(robots.len(), Vec::new);
+        self.ear_circles.clear();
         for (i, (r, ears)) in robots.iter().zip(&mut self.ears).enumerate() {
             let pose = world.robots[i].pose;
             ears.clear();
             ears.extend(r.transducers.iter().map(|t| pose.to_world(t.position_mm)));
+            let centre = pose.position();
+            let radius = ears.iter().map(|e| (*e - centre).length()).fold(0.0, f64::max);
+            self.ear_circles.push((centre, radius));
         }
-        let ears = &self.ears;
+        let (ears, circles) = (&self.ears, &self.ear_circles);
         let reach = NEAR_MM + 1.0;
+        // Two robots whose ear circles are farther apart than `reach` (with a clearance far
+        // above the rounding of these lengths: 1e-6 mm and 1e-9 of the distance) have no
+        // two ears within it: the pairs are not tried (nine for two learners, every quantum).
+        let apart = |i: usize, j: usize| {
+            let ((ci, ri), (cj, rj)) = (circles[i], circles[j]);
+            let d = (ci - cj).length();
+            d > ri + rj + reach + 1e-6 + 1e-9 * d
+        };
         let close = |i: usize, j: usize| {
             j != i
+                && !apart(i, j)
                 && ears[i]
                     .iter()
                     .any(|a| ears[j].iter().any(|b| (*a - *b).length_squared() <= reach * reach))
@@ -1451,5 +1466,77 @@ impl Surroundings for WorldView<'_> {
             axis_rad: pose.heading_rad + tr.angle_rad,
             beam_width_deg: tr.beam_width_deg,
         });
+    }
+}
+
+#[cfg(test)]
+mod near_field_tests {
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::world::Pose;
+
+    /// The near field with its ear-circle shortcut against every pair of ears tried, at
+    /// poses strewn about the distance where a learner and a Dwarf start to be near (their
+    /// centres about `NEAR_MM` plus both ear radii apart), both outcomes met many times.
+    #[test]
+    fn the_ear_circle_shortcut_changes_no_near_field() {
+        let toml = r#"
+seed = 5
+duration_s = 1
+[[arena]]
+shape = "rect"
+size_x_mm = 6000
+size_y_mm = 6000
+[[robot]]
+kind = "learning"
+rom = "builtin:learner"
+ir_channel = 0
+x_mm = -1000.0
+y_mm = 0.0
+heading_deg = 0.0
+arena = 0
+[[robot]]
+kind = "dwarf"
+rom = "builtin:paper"
+x_mm = 1000.0
+y_mm = 0.0
+heading_deg = 0.0
+arena = 0
+"#;
+        let sc = Scenario::parse(toml, "near.toml").unwrap();
+        let mut sim = Sim::new(&sc, SimOptions::default()).unwrap();
+        let radius = |r: usize| {
+            sim.robots[r].transducers.iter().map(|t| t.position_mm.length()).fold(0.0, f64::max)
+        };
+        let centres_mm = NEAR_MM + 1.0 + radius(0) + radius(1);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut near, mut far) = (0, 0);
+        for _ in 0..2000 {
+            let d = centres_mm * (0.5 + uniform());
+            let bearing = std::f64::consts::TAU * uniform();
+            sim.world.robots[0].pose = Pose::new(0.0, 0.0, std::f64::consts::TAU * uniform());
+            sim.world.robots[1].pose =
+                Pose::new(d * bearing.cos(), d * bearing.sin(), std::f64::consts::TAU * uniform());
+            let mut field = NearField::default();
+            field.rebuild(&sim.world, &sim.robots, None);
+            let reach = NEAR_MM + 1.0;
+            let any_pair = field.ears[0]
+                .iter()
+                .any(|a| field.ears[1].iter().any(|b| (*a - *b).length_squared() <= reach * reach));
+            assert_eq!(field.is_near(0), any_pair, "robot 1 {:?}", sim.world.robots[1].pose);
+            assert_eq!(field.is_near(1), any_pair);
+            if any_pair {
+                near += 1;
+            } else {
+                far += 1;
+            }
+        }
+        assert!(near > 200 && far > 200, "near {near}, far {far}");
     }
 }
