@@ -331,9 +331,12 @@ impl NearField {
             let pose = world.robots[i].pose;
             ears.clear();
             ears.extend(r.transducers.iter().map(|t| pose.to_world(t.position_mm)));
-            let centre = pose.position();
-            let radius = ears.iter().map(|e| (*e - centre).length()).fold(0.0, f64::max);
-            self.ear_circles.push((centre, radius));
+            // (A robot alone has no pair to spare: no circle.)
+            if robots.len() > 1 {
+                let centre = pose.position();
+                let radius = ears.iter().map(|e| (*e - centre).length()).fold(0.0, f64::max);
+                self.ear_circles.push((centre, radius));
+            }
         }
         let (ears, circles) = (&self.ears, &self.ear_circles);
         let reach = NEAR_MM + 1.0;
