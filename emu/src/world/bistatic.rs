@@ -275,6 +275,7 @@ pub fn add_bistatic_with<S: Scene + ?Sized>(
     let wv = 0.75 * ta.beam_width_deg.to_radians();
     // The returning lobe cannot land on less than B's width (the monostatic cap).
     let min_div = tb.diameter_mm() / ta.beam_width_deg.to_radians();
+    let fan_d = super::sonar::fan_directivity(ka_a, lobe_a, step, n);
     let mut rays: [Option<Ray>; MAX_RAYS] = [None; MAX_RAYS];
     let mut cells: [(i64, f64, f64); MAX_RAYS] = [(0, 0.0, 0.0); MAX_RAYS];
     let mut n_cells = 0;
@@ -302,7 +303,7 @@ pub fn add_bistatic_with<S: Scene + ?Sized>(
         // would be heard (the specular crossing below works out its own, at a crossing).
         let phi_in = (cos_b > 0.0 && heard(path)).then(|| axis_b.angle_to(pt - b.origin));
         if let Some(phi_in) = phi_in.filter(|p| p.abs() <= lobe_b) {
-            let (d_a, d_b) = (directivity(phi, ka_a), directivity(phi_in, ka_b));
+            let (d_a, d_b) = (fan_d[k], directivity(phi_in, ka_b)); // d_a: directivity(phi, ka_a)
             let ds = hit.t_mm * step / cos_a.max(0.1);
             let area = surf.height_mm.min(hit.t_mm * wv) * ds;
             let mu = surf.material.lambert_mu() * surf.fill * surf.fill;

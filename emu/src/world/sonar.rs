@@ -301,6 +301,38 @@ pub fn directivity(phi_rad: f64, ka: f64) -> f64 {
     }
 }
 
+/// [`directivity`] at each ray of a fan, `phi_k = -lobe + step k` for k in 0..n (index k;
+/// 0 past n): what a transducer's every ping asks for, ray by ray, the same each time. Kept
+/// per thread for the few fans in use (a sine and a 13-term Bessel series a ray saved).
+pub(crate) fn fan_directivity(ka: f64, lobe: f64, step: f64, n: usize) -> FanDirectivity {
+    use std::cell::RefCell;
+    const KEPT: usize = 8;
+    type Key = (u64, u64, u64, usize);
+    thread_local! {
+        static FANS: RefCell<Vec<(Key, FanDirectivity)>> = const { RefCell::new(Vec::new()) };
+    }
+    let key = (ka.to_bits(), lobe.to_bits(), step.to_bits(), n);
+    FANS.with(|fans| {
+        let mut fans = fans.borrow_mut();
+        if let Some((_, d)) = fans.iter().find(|(k, _)| *k == key) {
+            return std::rc::Rc::clone(d);
+        }
+        let mut d = [0.0; MAX_RAYS];
+        for (k, v) in d.iter_mut().enumerate().take(n.min(MAX_RAYS)) {
+            *v = directivity(-lobe + step * k as f64, ka);
+        }
+        let d = std::rc::Rc::new(d);
+        if fans.len() == KEPT {
+            fans.remove(0);
+        }
+        fans.push((key, std::rc::Rc::clone(&d)));
+        d
+    })
+}
+
+/// A fan's directivities (see [`fan_directivity`]).
+pub(crate) type FanDirectivity = std::rc::Rc<[f64; MAX_RAYS]>;
+
 /// The pulse-echo beam pattern at `phi_rad` off the axis (amplitude, 1 on the axis; 0.5 at
 /// half the -6 dB width).
 pub fn beam_gain(phi_rad: f64, beam_width_deg: f64) -> f64 {
@@ -610,6 +642,7 @@ pub fn echo_profile<S: Scene + ?Sized>(
     let axis = DVec2::from_angle(axis_rad);
     let wv = 0.75 * transducer.beam_width_deg.to_radians();
     let min_div = min_divergence_mm(transducer);
+    let fan_d = fan_directivity(ka, lobe, step, n);
     let mut rays: [Option<RayPath>; MAX_RAYS] = [None; MAX_RAYS];
     // Diffuse range cells: (cell index, summed intensity, intensity-weighted range).
     let mut cells: [(i64, f64, f64); MAX_RAYS] = [(0, 0.0, 0.0); MAX_RAYS];
@@ -622,7 +655,7 @@ pub fn echo_profile<S: Scene + ?Sized>(
         let surf = scene.surface(target);
         let cos_psi = (-dir.dot(hit.normal)).clamp(0.0, 1.0);
         // Diffuse: this ray's patch of surface, `ds = r dphi / cos psi` wide.
-        let d = directivity(phi, ka);
+        let d = fan_d[k]; // directivity(phi, ka)
         let ds = hit.t_mm * step / cos_psi.max(0.1);
         let area = surf.height_mm.min(hit.t_mm * wv) * ds;
         let mu = surf.material.lambert_mu() * surf.fill * surf.fill;
@@ -798,5 +831,36 @@ pub(crate) fn crossing(a: f64, b: f64) -> Option<f64> {
 fn push(out: &mut Vec<Echo>, range_mm: f64, amplitude: f64, p: &SonarParams) {
     if amplitude >= p.min_amplitude && range_mm <= p.max_range_mm && amplitude.is_finite() {
         out.push(Echo { range_mm, amplitude });
+    }
+}
+
+#[cfg(test)]
+mod fan_directivity_tests {
+    use super::*;
+
+    /// The kept fans are the directivities the rays would compute, bit for bit, whichever
+    /// fan was asked for last, with more fans in turn than are kept (each is evicted and
+    /// built again), and nothing past the fan's last ray.
+    #[test]
+    fn a_kept_fan_is_each_rays_own_directivity() {
+        let fans: Vec<(f64, f64, usize)> = (0..11)
+            .map(|i| {
+                let t = Transducer {
+                    beam_width_deg: 20.0 + 7.0 * i as f64,
+                    ..Transducer::new(0.0, 0.0, 0.0)
+                };
+                (t.ka(), t.main_lobe_rad(), 3 + 6 * i)
+            })
+            .collect();
+        for round in 0..3 {
+            for &(ka, lobe, n) in fans.iter().cycle().skip(round).take(2 * fans.len()) {
+                let step = 2.0 * lobe / (n - 1) as f64;
+                let d = fan_directivity(ka, lobe, step, n);
+                for k in 0..MAX_RAYS {
+                    let want = if k < n { directivity(-lobe + step * k as f64, ka) } else { 0.0 };
+                    assert_eq!(d[k].to_bits(), want.to_bits(), "ka {ka}, n {n}, ray {k}");
+                }
+            }
+        }
     }
 }

@@ -223,7 +223,7 @@ impl DcMotor {
 
     /// One step's new current and speed and the travel it adds, from the motor's state.
     fn compute_step(&mut self, state: BridgeState, supply_v: f64, dt_s: f64) -> StepResult {
-        let p = self.p;
+        let p = &self.p;
         let tau_e = p.l_h / p.r_ohm;
         let emf = p.ke_v_s_rad * self.w_rad_s;
         let i0 = self.i_a;
