@@ -205,7 +205,8 @@ impl FrontEnd {
     /// is advanced by one multiplication per tick. A tick whose envelope is bounded clear of
     /// the threshold needs no exponential at all: each pulse is bounded by its amplitude, and
     /// once it decays by a running product ([`PulseBound`]), so the transmit ringing (1.5 ms
-    /// of tail) and an echo's tail cost a multiplication per tick, not two exponentials.
+    /// of tail) and an echo's tail cost a multiplication per tick, not two exponentials (with
+    /// the per-front-end tables, one product bounds all the decaying echoes together).
     pub fn first_crossing(
         &self,
         profile: &EchoProfile,
