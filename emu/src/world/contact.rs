@@ -388,6 +388,11 @@ pub struct PairContact {
 /// two robots' indices gives the same contacts with `a` and `b` swapped.
 pub fn robot_pairs(world: &World, travel_mm: &[f64], grid: Option<&RobotGrid>) -> Vec<PairContact> {
     let n = world.robots.len();
+    // Without a grid, no two robots within reach (the usual case: the paper's two learners
+    // live in two arenas) make no footprint and no pair below: nothing to build.
+    if grid.is_none() && !(0..n).any(|i| (i + 1..n).any(|j| within_reach(world, travel_mm, i, j))) {
+        return Vec::new();
+    }
     // Footprints made when a pair first needs one (most robots are far from every other).
     let mut fps: super::PerRobot<Option<Obb>> = smallvec::smallvec![None; n];
     for (i, f) in fps.iter_mut().enumerate() {
